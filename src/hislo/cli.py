@@ -1,0 +1,59 @@
+"""The ``hislo`` command line (typer + rich). Thin: parsing and printing only, no physics.
+
+Each stage contributes its own sub-application from its package (``hislo.<stage>.cli``);
+this module only mounts them. Every :class:`~hislo.errors.HisloError` is printed as a
+one-paragraph message and exits with status 2, never as a traceback.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import typer
+from rich.console import Console
+
+from hislo.errors import HisloError
+
+app = typer.Typer(
+    name="hislo",
+    help="High-impact shovel loading: impact force on the truck body, truck and seat "
+         "vibration, operator exposure to ISO 2631-1/-5 and EU 2002/44/EC.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+console = Console(stderr=True)
+
+
+def _mount() -> None:
+    """Mount the sub-applications of every stage (imported lazily inside their commands)."""
+    # foundation sub-applications are mounted here as they land
+    # stage sub-applications (one line each; keep alphabetical):
+
+
+_mount()
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Entry point of the ``hislo`` console script."""
+    try:
+        app(args=argv, standalone_mode=False)
+    except HisloError as exc:
+        console.print(f"[bold red]error:[/] {exc}", highlight=False)
+        sys.exit(2)
+    except typer.Exit as exc:
+        sys.exit(exc.exit_code)
+    except typer.Abort:
+        console.print("aborted")
+        sys.exit(130)
+    except Exception as exc:  # click usage errors
+        import click
+
+        if isinstance(exc, click.ClickException):
+            exc.show()
+            sys.exit(exc.exit_code)
+        raise
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()
