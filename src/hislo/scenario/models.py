@@ -233,6 +233,8 @@ class Scenario(_Model):
     truck: HaulTruck
     material: RockMaterial
     plan: DumpingPlan
+    shift: "ShiftPlan" = Field(default_factory=lambda: _shift_plan()(),
+                               description="Exposure periods of the operator's shift.")
 
     @model_validator(mode="after")
     def _checks(self):
@@ -270,6 +272,12 @@ class Scenario(_Model):
         return apply_updates(self, updates)
 
 
+def _shift_plan():
+    from hislo.scenario.shift import ShiftPlan
+
+    return ShiftPlan
+
+
 def _scenario_checks(self: Scenario) -> Scenario:
     """Cross-field checks of a Scenario: shovel reach and door clearance."""
     from hislo.scenario.clearance import check_clearance
@@ -284,3 +292,8 @@ def _scenario_checks(self: Scenario) -> Scenario:
     if self.plan.check_clearance:
         check_clearance(self)
     return self
+
+
+from hislo.scenario.shift import ShiftPlan  # noqa: E402  (defined on top of _Model)
+
+Scenario.model_rebuild()
