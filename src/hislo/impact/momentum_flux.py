@@ -1,0 +1,75 @@
+"""``momentum-flux``: the force of a dumped rock stream as momentum flux plus weight.
+
+    F(t) = (1 + e) ṁ(t) v(t) + g M_body(t)
+
+- ṁ(t): mass flow arriving on the body, uniform, trapezoidal or user-given over each
+  sub-pass of duration ε (profile normalised to the sub-pass mass);
+- M_body(t) = ∫ ṁ dt: material already in the body, at rest (the static part);
+- v(t) = √(v_door² + 2 g (H_t − h(t))): impact speed after falling from the door tip to
+  the current surface of the material already in the body, whose height is the bulk
+  volume over the floor area, h = M_body / (ρ_bulk A_floor). This is the cushioning of
+  later passes (and of the later part of each pass): a shorter fall;
+- e: effective restitution of the stream (0 for a dense stream, which forms a dead zone
+  and spreads along the floor; up to 1 when it is thrown back up).
+
+For a uniform dump with no pile, (1 + e) ṁ v = (1 + e) m √(2 g H_t)/ε: with e = 0 this is
+exactly the thesis's eq. 3.31 "peak", which is therefore the *mean* momentum flux.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hislo.errors import InputError
+from hislo.impact import profiles
+from hislo.impact.base import floor_point, pass_infos, register_impact_model, schedule
+from hislo.scenario.models import GRAVITY_M_S2
+from hislo.signals import ForceHistory
+
+
+def pile_height_m(mass_kg, bulk_density_kg_m3, floor_area_m2):
+    """Mean height of ``mass_kg`` spread over the floor, h = M / (ρ_bulk A) [m]."""
+    return np.asarray(mass_kg) / (bulk_density_kg_m3 * floor_area_m2)
+
+
+def impact_speed_m_s(dump_height_m, surface_m, door_speed_m_s=0.0, g=GRAVITY_M_S2):
+    """v = √(v_door² + 2 g max(H_t − h, 0)) [m/s]."""
+    fall = np.maximum(np.asarray(dump_height_m) - np.asarray(surface_m), 0.0)
+    return np.sqrt(door_speed_m_s ** 2 + 2.0 * g * fall)
+
+
+@register_impact_model
+class MomentumFlux:
+    """Momentum flux of the stream plus the weight of material at rest."""
+
+    name = "momentum-flux"
+
+    def force_history(self, scenario, time_s: np.ndarray, *, restitution: float | None = None,
+                      door_speed_m_s: float = 0.0, cushioning: bool = True) -> ForceHistory:
+        """Options: ``restitution`` e (default ``material.stream_restitution``),
+        ``door_speed_m_s`` speed of the stream leaving the door [m/s], ``cushioning``
+        (False: always fall the full H_t onto the bare floor)."""
+        e = scenario.material.stream_restitution if restitution is None else restitution
+        if not np.isfinite(e) or not 0 <= e <= 1:
+            raise InputError("restitution", e, "0 to 1")
+        if not np.isfinite(door_speed_m_s) or not 0 <= door_speed_m_s <= 30:
+            raise InputError("door_speed_m_s", door_speed_m_s, "0 to 30 m/s")
+        subs = schedule(scenario)
+        xp, yp = profiles.profile_points(scenario.plan)
+        mdot = np.zeros_like(time_s)
+        mass = np.zeros_like(time_s)
+        for s in subs:
+            x = (time_s - s.start_s) / s.duration_s
+            mdot += s.mass_kg / s.duration_s * profiles.rate(xp, yp, x)
+            mass += s.mass_kg * profiles.cumulative(xp, yp, x)
+        surface = pile_height_m(mass, scenario.material.bulk_density_kg_m3,
+                                scenario.truck.floor_area_m2) if cushioning else 0.0 * mass
+        v = impact_speed_m_s(scenario.dump_height_m, surface, door_speed_m_s)
+        dyn = (1.0 + e) * mdot * v
+        static = GRAVITY_M_S2 * mass
+        return ForceHistory(time_s, static, dyn, self.name, floor_point(scenario),
+                            pass_infos(subs, time_s, dyn),
+                            meta={"restitution": e, "door_speed_m_s": door_speed_m_s,
+                                  "cushioning": cushioning,
+                                  "mass_flow_kg_s": mdot, "impact_speed_m_s": v,
+                                  "surface_height_m": surface})
