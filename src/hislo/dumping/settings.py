@@ -1,0 +1,89 @@
+"""Settings of a DEM dumping run that are not physics of the case.
+
+The physics (shovel, truck, rock, plan) comes from :class:`hislo.scenario.Scenario`; how
+the simulation is carried out (time step, output interval, particle-count scaling for fast
+tests, seed, threads, thresholds of the analysis) lives here, in one validated object that
+travels explicitly (no global state).
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+
+class DumpSettings(BaseModel):
+    """How a dumping simulation is run and analysed (SI units, names carry them)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    # -- integration -----------------------------------------------------------------
+    dt_s: float | None = Field(None, gt=0, le=1e-2,
+        description="Time step [s]; None: 1/12 of the shortest contact period.")
+    dt_fraction_of_contact_period: float = Field(1 / 12, gt=0, le=0.1,
+        description="dt as a fraction of the shortest contact period when dt_s is None [-].")
+    record_interval_s: float = Field(1e-3, gt=0, le=0.1,
+        description="Interval of the stored force samples (with the exact max of each "
+                    "interval) [s].")
+    analysis_interval_s: float = Field(0.01, gt=0, le=0.5,
+        description="Interval at which particle states are scanned for the discharge "
+                    "history, the material at rest and the progress display [s].")
+    n_threads: int | None = Field(None, ge=1, le=256, description="Threads (None: all).")
+    backend: str = Field("numba", description="hislo.dem backend name.")
+    seed: int = Field(1, ge=0, description="Seed of the particle placement.")
+
+    # -- scaling for fast tests ------------------------------------------------------
+    mass_scale: float = Field(1.0, gt=0, le=1.0,
+        description="Fraction of the pass mass simulated (fast tests) [-].")
+    radius_scale: float = Field(1.0, gt=0, le=5.0,
+        description="Factor on the rock radii (larger spheres: fewer particles) [-].")
+    geometry_scale: float = Field(1.0, gt=0, le=1.0,
+        description="Factor on the dipper's plan dimensions (fast tests) [-].")
+
+    # -- placement and phases ----------------------------------------------------------
+    dipper_x_from_front_fraction: float = Field(0.35, ge=0.15, le=0.85,
+        description="Dipper centre behind the front wall, as a fraction of the body's "
+                    "floor length (first passes go to the front half) [-].")
+    dipper_y_m: float = Field(0.0, ge=-3, le=3, description="Dipper centre, lateral [m].")
+    fill_porosity: float = Field(0.62, ge=0.45, le=0.85,
+        description="Porosity of the loose random placement that is settled in the "
+                    "dipper (random placement cannot reach the packed 0.33) [-].")
+    fill_settle_max_s: float = Field(4.0, gt=0, le=60,
+        description="Longest settling of the fill in the closed dipper [s].")
+    fill_local_damping: float = Field(0.7, ge=0, lt=1,
+        description="PFC local damping used ONLY while the fill settles in the closed "
+                    "dipper (before the door opens; not during the impact) [-].")
+    door_law: Literal["cosine", "linear"] = Field("cosine",
+        description="Door angle against time: 'cosine' (smooth start and stop) or "
+                    "'linear' (constant angular speed).")
+    door_delay_s: float = Field(0.2, ge=0, le=10,
+        description="Time from the start of a pass (fill at rest) to the door starting "
+                    "to open [s].")
+    pass_max_s: float = Field(20.0, gt=0, le=300,
+        description="Longest simulated time of one pass from the door opening [s].")
+    settled_speed_m_s: float = Field(0.1, gt=0, le=2,
+        description="A particle slower than this counts as at rest [m/s].")
+    settled_fraction: float = Field(0.99, gt=0.5, le=1.0,
+        description="A pass is settled once this fraction of the particles is at rest "
+                    "and the force on the body is within settled_force_tolerance of "
+                    "the weight [-].")
+    settled_force_tolerance: float = Field(0.01, gt=0, le=0.2,
+        description="Relative band around the weight of the material for 'settled' [-].")
+    settled_hold_s: float = Field(0.3, ge=0, le=10,
+        description="How long the settled condition must hold [s].")
+    peak_window_s: float = Field(0.02, ge=0, le=1.0,
+        description="Moving-average window applied before taking peaks (0: raw) [s].")
+
+    # -- output ------------------------------------------------------------------------
+    checkpoint_interval_s: float = Field(1.0, gt=0, le=60,
+        description="Simulated time between checkpoints [s].")
+    vtk_interval_s: float | None = Field(None, gt=0, le=60,
+        description="Simulated time between VTK snapshots [s] (None: key instants only).")
+    write_vtk: bool = Field(True, description="Write VTK snapshots at the key instants.")
+    write_pngs: bool = Field(True, description="Write PNG side views at the key instants.")
+
+    def scaled_radii_m(self, material) -> tuple[float, float]:
+        """Particle radius range after ``radius_scale`` [m]."""
+        return (material.radius_min_m * self.radius_scale,
+                material.radius_max_m * self.radius_scale)
