@@ -27,7 +27,13 @@ console = Console(stderr=True)
 
 def _mount() -> None:
     """Mount the sub-applications of every stage (imported lazily inside their commands)."""
-    # foundation sub-applications are mounted here as they land
+    from hislo.impact.cli import impact_app
+    from hislo.reporting.cli import reproduce_app
+    from hislo.scenario.cli import scenario_app
+
+    app.add_typer(scenario_app, name="scenario")
+    app.add_typer(impact_app, name="impact")
+    app.add_typer(reproduce_app, name="reproduce")
     from hislo.scenario.equipment_cli import equipment_app
     app.add_typer(equipment_app, name="equipment")
     # stage sub-applications (one line each; keep alphabetical):

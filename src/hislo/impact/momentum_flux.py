@@ -56,20 +56,41 @@ class MomentumFlux:
             raise InputError("door_speed_m_s", door_speed_m_s, "0 to 30 m/s")
         subs = schedule(scenario)
         xp, yp = profiles.profile_points(scenario.plan)
-        mdot = np.zeros_like(time_s)
-        mass = np.zeros_like(time_s)
-        for s in subs:
-            x = (time_s - s.start_s) / s.duration_s
-            mdot += s.mass_kg / s.duration_s * profiles.rate(xp, yp, x)
-            mass += s.mass_kg * profiles.cumulative(xp, yp, x)
-        surface = pile_height_m(mass, scenario.material.bulk_density_kg_m3,
-                                scenario.truck.floor_area_m2) if cushioning else 0.0 * mass
-        v = impact_speed_m_s(scenario.dump_height_m, surface, door_speed_m_s)
-        dyn = (1.0 + e) * mdot * v
+        args = (subs, xp, yp, scenario, e, door_speed_m_s, cushioning)
+        dyn, mass, mdot, v, surface = _evaluate(time_s, *args)
         static = GRAVITY_M_S2 * mass
+        # exact per-pass peaks: the grid plus every breakpoint of the profile (and just
+        # inside each sub-pass end), where a piecewise-linear ṁ times a falling v peaks
+        extra = np.concatenate([s.start_s + s.duration_s * np.concatenate(
+            [xp, xp[1:] - 1e-12]) for s in subs])
+        t_all = np.concatenate([time_s, extra])
+        f_all = _evaluate(t_all, *args)[0]
+        peaks = []
+        for p in range(scenario.plan.passes):
+            mine = [s for s in subs if s.pass_index == p]
+            sel = (t_all >= mine[0].start_s) & (t_all <= mine[-1].start_s + mine[-1].duration_s)
+            peaks.append(float(f_all[sel].max()))
         return ForceHistory(time_s, static, dyn, self.name, floor_point(scenario),
-                            pass_infos(subs, time_s, dyn),
+                            pass_infos(subs, time_s, dyn, peaks),
                             meta={"restitution": e, "door_speed_m_s": door_speed_m_s,
                                   "cushioning": cushioning,
                                   "mass_flow_kg_s": mdot, "impact_speed_m_s": v,
                                   "surface_height_m": surface})
+
+
+def _evaluate(time_s, subs, xp, yp, scenario, e, door_speed_m_s, cushioning):
+    """(dynamic load [N], mass in body [kg], ṁ [kg/s], v [m/s], surface [m]) at ``time_s``."""
+    mass = np.zeros_like(time_s)
+    for s in subs:
+        mass += s.mass_kg * profiles.cumulative(xp, yp, (time_s - s.start_s) / s.duration_s)
+    # ṁ from the one sub-pass each instant falls in (back-to-back sub-passes share an end
+    # instant; taking the latest start keeps floating-point round-off from counting both)
+    starts = np.array([s.start_s for s in subs])
+    k = np.clip(np.searchsorted(starts, time_s, side="right") - 1, 0, len(subs) - 1)
+    dur = np.array([s.duration_s for s in subs])[k]
+    mdot = np.array([s.mass_kg for s in subs])[k] / dur * \
+        profiles.rate(xp, yp, (time_s - starts[k]) / dur)
+    surface = pile_height_m(mass, scenario.material.bulk_density_kg_m3,
+                            scenario.truck.floor_area_m2) if cushioning else 0.0 * mass
+    v = impact_speed_m_s(scenario.dump_height_m, surface, door_speed_m_s)
+    return (1.0 + e) * mdot * v, mass, mdot, v, surface

@@ -25,8 +25,9 @@ def profile_points(plan) -> tuple[np.ndarray, np.ndarray]:
 
 
 def rate(x_pts, y_pts, x: np.ndarray) -> np.ndarray:
-    """Normalised rate at ``x`` = t/ε (zero outside [0, 1]) [1 per unit x]."""
-    inside = (x >= 0) & (x <= 1)
+    """Normalised rate at ``x`` = t/ε (zero outside [0, 1), so that back-to-back
+    sub-passes never overlap at their shared instant) [1 per unit x]."""
+    inside = (x >= 0) & (x < 1)
     return np.where(inside, np.interp(x, x_pts, y_pts), 0.0)
 
 

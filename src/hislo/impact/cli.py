@@ -1,0 +1,73 @@
+"""``hislo impact``: force histories of the analytic impact models."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+impact_app = typer.Typer(help="Impact force of the dumped rock on the truck body.",
+                         no_args_is_help=True)
+
+
+@impact_app.command("models")
+def models_cmd():
+    """List the impact models."""
+    from rich.console import Console
+
+    from hislo.impact import available_models, get_model
+
+    for name in available_models():
+        doc = (type(get_model(name)).__doc__ or "").strip().splitlines()[0]
+        Console().print(f"[bold]{name}[/]: {doc}")
+
+
+@impact_app.command("compute")
+def compute_cmd(
+    file: Path = typer.Argument(None, help="Scenario TOML file (default: built-in)."),
+    model: str = typer.Option("momentum-flux", "--model", help="Impact model name."),
+    out: Path = typer.Option(Path("hislo-results/impact"), "--out", help="Output folder."),
+    sample_rate_hz: float = typer.Option(2000.0, "--sample-rate-hz", help="Sample rate [Hz]."),
+):
+    """Compute a force history; write force_history.csv / .parquet and a PNG plot."""
+    from rich.console import Console
+    from rich.table import Table
+
+    from hislo.impact import compute_force
+    from hislo.io import write_csv_atomic, write_parquet_atomic
+    from hislo.scenario import default_scenario, load_scenario
+
+    sc = default_scenario() if file is None else load_scenario(file)
+    force = compute_force(sc, model, sample_rate_hz=sample_rate_hz)
+    cols = force.to_columns()
+    write_csv_atomic(out / "force_history.csv", cols)
+    write_parquet_atomic(out / "force_history.parquet", cols,
+                         {"model": model, "scenario": sc.name})
+    _plot(force, out / "force_history.png")
+    table = Table(title=f"{model}: {sc.name}")
+    for col in ("pass", "first contact [s]", "peak at [s]", "peak dynamic [kN]", "mass [t]"):
+        table.add_column(col, justify="right")
+    for p in force.passes:
+        table.add_row(str(p.index), f"{p.start_s:.2f}", f"{p.peak_s:.3f}",
+                      f"{p.peak_dynamic_N / 1e3:.1f}", f"{p.mass_kg / 1e3:.2f}")
+    Console().print(table)
+    Console().print(f"weight at rest after the last pass: "
+                    f"{force.static_N[-1, 2] / 1e3:.1f} kN; files in {out}")
+
+
+def _plot(force, path: Path) -> None:
+    import io
+
+    import matplotlib.pyplot as plt
+
+    from hislo.io import write_bytes_atomic
+
+    fig, ax = plt.subplots(figsize=(9, 4))
+    force.plot(ax, label="total")
+    ax.plot(force.time_s, force.vertical_dynamic_N / 1e3, lw=1, label="dynamic")
+    ax.plot(force.time_s, force.static_N[:, 2] / 1e3, lw=1, ls="--", label="static (weight at rest)")
+    ax.legend()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    write_bytes_atomic(path, buf.getvalue())

@@ -1,0 +1,78 @@
+"""``hislo reproduce``: recompute published results."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from hislo.errors import InputError
+
+reproduce_app = typer.Typer(help="Recompute published results and compare with them.",
+                            no_args_is_help=True)
+
+
+def parse_heights(text: str | None) -> list[float] | None:
+    """'7.33,6.33,4.9' -> [7.33, 6.33, 4.9] (dumping heights H_t in m)."""
+    if not text:
+        return None
+    try:
+        values = [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise InputError("--heights", text, "comma-separated dumping heights in m, "
+                         "e.g. 7.33,6.33,4.9") from None
+    if not values or any(not 0 < v <= 30 for v in values):
+        raise InputError("--heights", text, "dumping heights H_t between 0 and 30 m")
+    return values
+
+
+@reproduce_app.command("thesis")
+def thesis_cmd(
+    out: Path = typer.Option(Path("hislo-results/thesis"), "--out",
+                             help="Folder for the tables (CSV) and figures (PNG)."),
+    skip_dem: bool = typer.Option(False, "--skip-dem",
+                                  help="Skip the DEM dumping simulation (minutes per height)."),
+    heights: str = typer.Option(None, "--heights",
+                                help="Dumping heights H_t [m], comma-separated "
+                                     "(default: the thesis's 7.33,6.33,6.00,5.50,5.33,5.00,4.90)."),
+    impact: str = typer.Option("thesis-triangular", "--impact",
+                               help="Impact model driving the truck vibration tables when the "
+                                    "DEM is skipped."),
+):
+    """Recompute the thesis's tables (Ali 2016) and write a comparison with them."""
+    from rich.console import Console
+
+    from hislo.reporting.reproduce import reproduce_thesis
+
+    console = Console()
+    hs = parse_heights(heights)
+    with console.status("reproducing the thesis ...") as status:
+        def progress(msg):
+            status.update(msg)
+            console.print(f"[cyan]•[/] {msg}")
+
+        paths = reproduce_thesis(out, hs, skip_dem=skip_dem, impact_model=impact,
+                                 progress=progress)
+    console.print(f"[green]wrote {len(paths)} files to {out}[/]")
+    _print_comparison(console, out / "comparison_vs_thesis.csv")
+
+
+def _print_comparison(console, path: Path) -> None:
+    from rich.table import Table
+
+    from hislo.io import read_csv_columns
+
+    cols = read_csv_columns(path)
+    if not cols:
+        return
+    worst: dict[str, float] = {}
+    for t, p in zip(cols["table"], cols["difference_percent"]):
+        if p != "":
+            worst[t] = max(worst.get(t, 0.0), abs(float(p)))
+    table = Table(title="hislo against the thesis (largest |difference| per table)")
+    table.add_column("table")
+    table.add_column("cells", justify="right")
+    table.add_column("max |difference| [%]", justify="right")
+    for t in dict.fromkeys(cols["table"]):
+        table.add_row(t, str(cols["table"].count(t)), f"{worst.get(t, 0.0):.2f}")
+    console.print(table)

@@ -1,0 +1,107 @@
+"""Scenario models: derived heights, units, clear errors."""
+
+import math
+
+import pytest
+
+from hislo.errors import ClearanceError, HisloError, ScenarioError
+from hislo.scenario import (default_scenario, minimum_clearance_m, minimum_dump_height_m,
+                            scenario_from_dict, scenario_to_dict)
+
+
+@pytest.fixture(scope="module")
+def base():
+    return default_scenario()
+
+
+def test_default_scenario_is_the_thesis_case(base):
+    # Ali (2016) Table 4.2: A = 10.87, B = 5.87, C = 2.33, D = 5.00, H_t = 7.33 m
+    assert base.dump_height_m == pytest.approx(7.33)
+    assert base.clearance_m == pytest.approx(5.00)
+    assert base.shovel_dump_height_m == pytest.approx(10.87, abs=0.0015)  # B = 5.871 m
+    assert base.shovel.payload_per_pass_kg == 90718.5
+    assert base.truck.body_depth_m == 2.33
+    assert base.plan.dump_duration_s == 1.28 and base.plan.dump_start_s == 0.1
+
+
+@pytest.mark.parametrize("key, value", [("shovel_dump_height_m", 8.44), ("clearance_m", 2.57),
+                                        ("dump_height_m", 4.90)])
+def test_three_ways_to_give_the_height_agree(base, key, value):
+    # Table 4.8: A = 8.44 (with B = 5.87), D = 2.57, H_t = 4.90 m
+    sc = base.with_updates({f"plan.{key}": value + (0.001 if key.startswith("shovel") else 0)})
+    assert sc.dump_height_m == pytest.approx(4.90, abs=1e-9)
+    assert sc.clearance_m == pytest.approx(2.57, abs=1e-9)
+
+
+def test_minimum_clearance_near_thesis(base):
+    # issue 2 item 5: D_min near 2.57 m, H_t,min near 4.90 m for the thesis pair
+    assert minimum_clearance_m(base.shovel) == pytest.approx(2.57, abs=0.03)
+    assert minimum_dump_height_m(base.shovel, base.truck) == pytest.approx(4.90, abs=0.03)
+
+
+def test_plan_below_clearance_is_rejected_saying_by_how_much(base):
+    with pytest.raises(ClearanceError) as exc:
+        base.with_updates({"plan.dump_height_m": 4.5})
+    msg = str(exc.value)
+    d_min = minimum_clearance_m(base.shovel)
+    assert f"{d_min - 2.17:.3f} m" in msg and "dump_height_m" in msg
+
+
+def test_clearance_check_can_be_switched_off(base):
+    sc = base.with_updates({"plan.dump_height_m": 4.5, "plan.check_clearance": False})
+    assert sc.dump_height_m == 4.5
+
+
+def test_unit_strings_are_converted(base):
+    sc = base.with_updates({"plan.dump_height_m": "24 ft", "plan.dump_duration_s": "1280 ms"})
+    assert sc.dump_height_m == pytest.approx(7.3152)
+    assert sc.plan.dump_duration_s == pytest.approx(1.28)
+
+
+@pytest.mark.parametrize("update, words", [
+    ({"plan.dump_heigth_m": 5.0}, ["dump_heigth_m", "unknown key", "did you mean 'dump_height_m'"]),
+    ({"plan.sub_passes": -1}, ["plan.sub_passes", "-1", ">= 0"]),
+    ({"material.density_kg_m3": 0}, ["material.density_kg_m3", "> 100"]),
+    ({"material.density_kg_m3": float("inf")}, ["density_kg_m3", "finite"]),
+    ({"plan.dump_duration_s": "2 m"}, ["dump_duration_s", "not a unit of the same kind"]),
+    ({"plan.dump_duration_s": "2 fortnights"}, ["dump_duration_s", "known unit"]),
+    ({"plan.passes": 1.5}, ["plan.passes", "integer"]),
+    ({"plan.passes": "two"}, ["plan.passes"]),
+])
+def test_invalid_values_give_clear_errors(base, update, words):
+    with pytest.raises(HisloError) as exc:
+        base.with_updates(update)
+    for w in words:
+        assert w in str(exc.value)
+
+
+def test_two_heights_given_is_an_error(base):
+    data = scenario_to_dict(base)
+    data["plan"]["clearance_m"] = 5.0
+    with pytest.raises(ScenarioError, match="exactly one of"):
+        scenario_from_dict(data)
+
+
+def test_unknown_section_and_catalogue_name(base):
+    data = scenario_to_dict(base)
+    data["shovle"] = {}
+    with pytest.raises(ScenarioError, match="did you mean 'shovel'"):
+        scenario_from_dict(data)
+    data = scenario_to_dict(base)
+    data["truck"] = {"catalogue": "CAT 739D"}
+    with pytest.raises(ScenarioError, match="CAT 793D"):
+        scenario_from_dict(data)
+
+
+def test_catalogue_reference_with_override(base):
+    data = scenario_to_dict(base)
+    data["shovel"] = {"catalogue": "P&H 4100XPC", "payload_per_pass_kg": "109 t"}
+    sc = scenario_from_dict(data)
+    assert sc.shovel.payload_per_pass_kg == pytest.approx(109000.0)
+    assert sc.shovel.door_length_m == base.shovel.door_length_m
+
+
+def test_bulk_density_and_floor_height(base):
+    assert base.material.bulk_density_kg_m3 == pytest.approx(2739 * (1 - 0.325))
+    assert base.truck.floor_height_m == pytest.approx(5.871 - 2.33)
+    assert math.isclose(base.truck.floor_area_m2, 6.5 * 8.0)
