@@ -1,0 +1,212 @@
+"""Executors: where the cases of a sweep are computed (serial, processes, dask.distributed).
+
+Every executor runs the same top-level function on the same payloads and yields
+``(index, outcome)`` pairs as the cases finish, in any order; the sweep sorts them. An
+``outcome`` is a plain dict (picklable, JSON-ready)::
+
+    {"ok": True, "value": <function result>, "worker_s": 0.12}
+    {"ok": False, "error_type": "ClearanceError", "error": "<message>",
+     "hislo_error": True, "worker_s": 0.01}
+
+so a case that raises never stops the sweep: the sweep decides whether to retry it. A
+worker that dies (out of memory, killed) is reported as a failed outcome of the cases it
+held (``error_type = "WorkerLost"``).
+
+The executor is chosen explicitly (no global settings): ``make_executor("dask",
+workers=2, scheduler=None)``. Heavy libraries (dask.distributed) are imported only when
+that executor is made.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+import traceback
+from collections.abc import Callable, Iterable, Iterator
+from typing import Any
+
+from hislo.errors import HisloError, InputError
+
+EXECUTORS = ("serial", "processes", "dask")
+
+Outcome = dict[str, Any]
+
+
+def run_case(fn: Callable[[Any], Any], payload: Any) -> Outcome:
+    """Call ``fn(payload)`` and turn the result or the exception into an outcome dict.
+
+    Runs on the worker; it is a top-level function so that every executor can ship it.
+    """
+    t0 = time.perf_counter()
+    try:
+        value = fn(payload)
+    except Exception as exc:  # noqa: BLE001  (reported, never swallowed: see sweep.py)
+        return {"ok": False, "error_type": type(exc).__name__, "error": str(exc) or repr(exc),
+                "hislo_error": isinstance(exc, HisloError),
+                "traceback": traceback.format_exc(limit=8),
+                "worker_s": time.perf_counter() - t0}
+    return {"ok": True, "value": value, "worker_s": time.perf_counter() - t0}
+
+
+def _lost(exc: BaseException) -> Outcome:
+    return {"ok": False, "error_type": "WorkerLost", "hislo_error": False,
+            "error": f"the worker computing this case stopped: {type(exc).__name__}: {exc}",
+            "worker_s": float("nan")}
+
+
+class SerialExecutor:
+    """Compute the cases one after the other in this process."""
+
+    name = "serial"
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+    @property
+    def workers(self) -> int:
+        return 1
+
+    def map_unordered(self, fn, items: Iterable[tuple[int, Any]]) -> Iterator[tuple[int, Outcome]]:
+        for index, payload in items:
+            yield index, run_case(fn, payload)
+
+
+class ProcessExecutor:
+    """Compute the cases in a local pool of worker processes (``concurrent.futures``).
+
+    Parameters
+    ----------
+    workers : int, optional
+        Number of processes (default: the CPU count).
+    """
+
+    name = "processes"
+
+    def __init__(self, workers: int | None = None):
+        self._workers = workers or os.cpu_count() or 1
+        self._pool = None
+
+    @property
+    def workers(self) -> int:
+        return self._workers
+
+    def __enter__(self):
+        import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor
+
+        # spawn: no inherited threads or locks (numba, dask, rich) in the children
+        self._pool = ProcessPoolExecutor(self._workers, mp_context=mp.get_context("spawn"))
+        return self
+
+    def __exit__(self, *exc):
+        if self._pool is not None:
+            self._pool.shutdown(wait=not getattr(self._pool, "_broken", False),
+                                cancel_futures=True)
+            self._pool = None
+        return False
+
+    def map_unordered(self, fn, items):
+        from concurrent.futures import as_completed
+        from concurrent.futures.process import BrokenProcessPool
+
+        if getattr(self._pool, "_broken", False):  # a worker died: start a new pool
+            self.__exit__()
+            self.__enter__()
+        futures = {}
+        for index, payload in items:
+            try:
+                futures[self._pool.submit(run_case, fn, payload)] = index
+            except BrokenProcessPool as exc:
+                yield index, _lost(exc)
+        for fut in as_completed(futures):
+            try:
+                yield futures[fut], fut.result()
+            except BrokenProcessPool as exc:
+                yield futures[fut], _lost(exc)
+
+
+class DaskExecutor:
+    """Compute the cases on a dask.distributed cluster.
+
+    Parameters
+    ----------
+    scheduler : str, optional
+        Address of a running scheduler (``tcp://10.0.0.5:8786``); by default a
+        ``LocalCluster`` of ``workers`` single-threaded worker processes is started and
+        closed again with the executor.
+    workers : int, optional
+        Workers of the local cluster (default: the CPU count).
+    """
+
+    name = "dask"
+
+    def __init__(self, scheduler: str | None = None, workers: int | None = None):
+        self.scheduler = scheduler
+        self._workers = workers or os.cpu_count() or 1
+        self._cluster = None
+        self._client = None
+
+    @property
+    def workers(self) -> int:
+        if self._client is not None:
+            return max(1, len(self._client.scheduler_info().get("workers", {})))
+        return self._workers
+
+    def __enter__(self):
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError:
+            raise InputError("executor", "dask", "serial or processes",
+                             "dask.distributed is not installed: pip install 'hislo[dask]'") \
+                from None
+        if self.scheduler:
+            try:
+                self._client = Client(self.scheduler, timeout="20s")
+            except (OSError, TimeoutError) as exc:
+                raise InputError("--scheduler", self.scheduler,
+                                 "the address of a running dask scheduler",
+                                 f"could not connect: {exc}") from None
+        else:
+            self._cluster = LocalCluster(n_workers=self._workers, threads_per_worker=1,
+                                         processes=True, dashboard_address=None,
+                                         silence_logs=40)
+            self._client = Client(self._cluster)
+        return self
+
+    def __exit__(self, *exc):
+        if self._client is not None:
+            self._client.close()
+        if self._cluster is not None:
+            self._cluster.close()
+        self._client = self._cluster = None
+        return False
+
+    def map_unordered(self, fn, items):
+        from distributed import as_completed
+
+        futures = {}
+        for index, payload in items:
+            fut = self._client.submit(run_case, fn, payload, pure=False,
+                                      key=f"hislo-case-{index}-{time.time_ns()}")
+            futures[fut] = index
+        for fut in as_completed(futures):
+            try:
+                yield futures[fut], fut.result()
+            except Exception as exc:  # noqa: BLE001  (worker lost / killed)
+                yield futures[fut], _lost(exc)
+
+
+def make_executor(name: str, workers: int | None = None, scheduler: str | None = None):
+    """The executor called ``name`` (one of :data:`EXECUTORS`), not yet entered."""
+    if name == "serial":
+        return SerialExecutor()
+    if name == "processes":
+        return ProcessExecutor(workers)
+    if name == "dask":
+        return DaskExecutor(scheduler, workers)
+    from hislo.errors import did_you_mean
+
+    raise InputError("executor", name, ", ".join(EXECUTORS), did_you_mean(name, EXECUTORS))
