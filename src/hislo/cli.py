@@ -37,6 +37,8 @@ def _mount() -> None:
     from hislo.scenario.equipment_cli import equipment_app
     app.add_typer(equipment_app, name="equipment")
     # stage sub-applications (one line each; keep alphabetical):
+    from hislo.iso2631.cli import wbv_app
+    app.add_typer(wbv_app, name="wbv")
 
 
 _mount()
