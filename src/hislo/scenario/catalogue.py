@@ -128,7 +128,7 @@ def load_catalogue() -> dict[str, EquipmentEntry]:
 def list_entries(kind: str | None = None) -> list[EquipmentEntry]:
     """Catalogue entries, optionally of one ``kind`` ('shovel', 'truck', 'material')."""
     if kind is not None and kind not in KINDS:
-        raise InputError("kind", kind, f"one of {', '.join(KINDS)}")
+        raise InputError("kind", kind, f"one of {', '.join(KINDS)}", did_you_mean(kind, KINDS))
     return [e for e in load_catalogue().values() if kind is None or e.kind == kind]
 
 
