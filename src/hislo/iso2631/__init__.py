@@ -11,6 +11,8 @@ weighted_rms(accel_m_s2, fs_hz, w)         a_w [m/s^2]
 evaluate(accel_m_s2, fs_hz=|time_s=, exposure_s=)   -> WbvResult (.to_dict() = CLI JSON)
 daily_exposure([ExposurePeriod, ...])      A(8), VDV(8) of several activities of a shift
 evaluate_spinal(az_m_s2, fs_hz, ...)       ISO 2631-5:2018 D_z, D_zd, S_ed, R
+read_record(path)                          CSV/Parquet seat record -> SeatRecord
+analyse_shift(accel_m_s2, fs_hz, ...)      loading shocks, exposure with/without them
 """
 
 from hislo.iso2631.evaluate import (
@@ -52,6 +54,9 @@ from hislo.iso2631.metrics import (
     vdv,
     vector_sum,
 )
+from hislo.iso2631.records import SeatRecord, read_record, write_record_csv
+from hislo.iso2631.shocks import Shock, ShiftAnalysis, analyse_shift, find_shock_windows
+from hislo.iso2631.spectrum import band_method_a_w, third_octave_spectrum
 from hislo.iso2631.spinal import (
     SpinalResult,
     acceleration_dose,

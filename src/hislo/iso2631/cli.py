@@ -129,3 +129,69 @@ def _print_result(res, source: str) -> None:
                      f"{sp.days_per_year:g} days from age {sp.start_age_years:g}), "
                      f"P(injury) = {sp.injury_probability:.1%}")
     con.print(summ)
+
+
+@wbv_app.command("shift")
+def shift_cmd(
+    file: Path = typer.Argument(..., help="Shift seat record: CSV (or .parquet)."),
+    exposure_hours: float = typer.Option(None, "--exposure-hours",
+                                         help="Daily exposure [h] (default: record length)."),
+    threshold_m_s2: float = typer.Option(None, "--threshold-m-s2",
+                                         help="Shock threshold on |a_wz| [m/s²] "
+                                              "(default: factor x background r.m.s.)."),
+    threshold_factor: float = typer.Option(6.0, "--threshold-factor",
+                                           help="Threshold as a multiple of the median 1 s "
+                                                "r.m.s. of a_wz."),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object on stdout."),
+    csv_out: Path = typer.Option(None, "--csv", help="Write the shock table here (CSV)."),
+    unit: str = typer.Option(None, "--unit", help="Acceleration unit: m/s^2, mm/s^2 or g."),
+    time_column: str = typer.Option("time_s", "--time-column", help="Time column (_s or _ms)."),
+    columns: str = typer.Option("x_m_s2,y_m_s2,z_m_s2", "--columns", help=_COLUMNS_HELP),
+):
+    """Find the loading shocks of a shift record: each one's peak and share of the VDV, and
+    the exposure with and without them."""
+    from rich.console import Console
+    from rich.table import Table
+
+    from hislo.iso2631.shocks import analyse_shift
+
+    rec = _read(file, time_column, columns, unit)
+    with Console(stderr=True).status("finding the loading shocks ..."):
+        res = analyse_shift(rec.accel_m_s2, rec.fs_hz,
+                            None if exposure_hours is None else exposure_hours * 3600.0,
+                            threshold_m_s2, threshold_factor)
+    if csv_out is not None:
+        from hislo.io import write_csv_atomic
+
+        write_csv_atomic(csv_out, {
+            "shock": [s.index + 1 for s in res.shocks],
+            "start_s": [s.start_s for s in res.shocks],
+            "end_s": [s.end_s for s in res.shocks],
+            "peak_time_s": [s.peak_time_s for s in res.shocks],
+            "peak_m_s2": [s.peak_m_s2 for s in res.shocks],
+            "peak_weighted_m_s2": [s.peak_weighted_m_s2 for s in res.shocks],
+            "vdv_m_s1_75": [s.vdv_m_s1_75 for s in res.shocks],
+            "vdv4_share_pct": [100 * s.vdv4_share for s in res.shocks],
+            "mtvv_m_s2": [s.mtvv_m_s2 for s in res.shocks]})
+    if as_json:
+        d = res.to_dict()
+        d["source"] = str(file)
+        typer.echo(json.dumps(d, allow_nan=False))
+        return
+    con = Console()
+    tab = Table(title=f"{len(res.shocks)} loading shock(s) in {file} (threshold "
+                      f"{res.threshold_m_s2:.3g} m/s² on |a_wz|, background "
+                      f"{res.background_rms_m_s2:.3g} m/s²)")
+    for col in ("shock", "time [s]", "peak [m/s²]", "weighted peak [m/s²]", "VDV [m/s^1.75]",
+                "share of VDV⁴"):
+        tab.add_column(col, justify="right")
+    for s in res.shocks:
+        tab.add_row(str(s.index + 1), f"{s.peak_time_s:.2f}", _fmt(s.peak_m_s2),
+                    _fmt(s.peak_weighted_m_s2), _fmt(s.vdv_m_s1_75), f"{s.vdv4_share:.1%}")
+    con.print(tab)
+    summ = Table(title=f"Exposure for {res.exposure_s / 3600:.2f} h")
+    for col in ("", "A(8) [m/s²]", "EU (A(8))", "VDV [m/s^1.75]", "EU (VDV)"):
+        summ.add_column(col)
+    for label, e in (("with shocks", res.with_shocks), ("without shocks", res.without_shocks)):
+        summ.add_row(label, _fmt(e.a8_m_s2), e.a8_status, _fmt(e.vdv8_m_s1_75), e.vdv_status)
+    con.print(summ)

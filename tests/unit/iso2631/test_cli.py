@@ -46,3 +46,17 @@ def test_bad_file_is_a_message_not_a_traceback(tmp_path, capsys):
     assert exc.value.code == 2
     err = capsys.readouterr().err
     assert "missing column(s) 'z_m_s2'" in err and "Traceback" not in err
+
+
+def test_shift_command_json_and_csv(tmp_path, capsys, shift_record):
+    from .conftest import SHIFT_FS_HZ as FS
+    from .conftest import SHIFT_SHOCK_TIMES_S as SHOCK_TIMES
+
+    a = shift_record
+    p = write_record_csv(tmp_path / "shift.csv", np.arange(a.shape[0]) / FS, a)
+    main(["wbv", "shift", str(p), "--json", "--csv", str(tmp_path / "shocks.csv")])
+    d = json.loads(capsys.readouterr().out)
+    assert d["n_shocks"] == len(SHOCK_TIMES)
+    assert (tmp_path / "shocks.csv").read_text().startswith("shock,start_s,end_s")
+    main(["wbv", "shift", str(p)])
+    assert "without shocks" in capsys.readouterr().out
