@@ -422,3 +422,239 @@ def read_field(scenario, path: str):
 def with_settings(settings: RunSettings, **changes) -> RunSettings:
     """A copy of ``settings`` with fields replaced."""
     return replace(settings, **changes)
+
+
+# -- the main job: `hislo run` ----------------------------------------------------------
+
+ANALYTIC_MODELS = ("thesis-triangular", "aouad-point", "momentum-flux")
+"""Impact models compared on the first pass in the report."""
+
+NOTES = (
+    "One truck load is simulated; its seat record stands for every load of the shift "
+    "(shift.loads_per_shift loads); the rest of the shift is hauling and queuing at the "
+    "shift.haul_a_w_* levels, whose VDV is estimated (eVDV = 1.4 a_w T^1/4, ISO 2631-1 "
+    "6.3.3).",
+    "Between the passes the truck is taken as still: engine and idling vibration are not "
+    "modelled inside the loading window.",
+    "Health basis: the highest of 1.4 a_wx, 1.4 a_wy, a_wz (ISO 2631-1 7.2.3, Directive "
+    "2002/44/EC Annex B); the caution zone is that of Eq. B.1 for 8 h.",
+    "The shovel cycle is (M + 1) ε + swing time, the pass timing of the impact models "
+    "(thesis eq. 3.32); the cycle budget defaults to 10 % over the scenario's plan.",
+)
+
+
+def _comparison_forces(scenario, settings: RunSettings) -> dict:
+    """The first pass with every analytic model (the chosen one included)."""
+    compute_force = stage_function("impact")
+    out = {}
+    for name in dict.fromkeys((settings.impact_model,) + ANALYTIC_MODELS):
+        opts = settings.impact_options if name == settings.impact_model else {}
+        try:
+            out[name] = compute_force(scenario, model=name,
+                                      sample_rate_hz=settings.sample_rate_hz, **opts)
+        except HisloError:
+            continue  # a model that does not apply to this scenario is left out
+    return out
+
+
+def _no_cushion(scenario, settings: RunSettings):
+    """The chosen model without cushioning, if it has that option (else None)."""
+    import inspect
+
+    from hislo.impact import get_model
+
+    impl = get_model(settings.impact_model)
+    if "cushioning" not in inspect.signature(impl.force_history).parameters:
+        return None
+    opts = {**settings.impact_options, "cushioning": False}
+    return impact_stage(scenario, replace(settings, impact_options=opts))
+
+
+def run_tables(case: CaseResult, comparison: dict, opt) -> dict[str, list[dict]]:
+    """The small tables of the run as lists of rows (also shown in the report)."""
+    f = case.force
+    p1 = f.passes[0].peak_dynamic_N if f.passes else float("nan")
+    passes = [{"pass": p.index, "start_s": p.start_s, "end_s": p.end_s, "mass_kg": p.mass_kg,
+               "peak_time_s": p.peak_s, "peak_dynamic_force_kN": p.peak_dynamic_N / 1e3,
+               "cushioning_percent": 100.0 * (p1 - p.peak_dynamic_N) / p1 if p1 else 0.0}
+              for p in f.passes]
+    models = []
+    for name, other in comparison.items():
+        pk = [p.peak_dynamic_N for p in other.passes] or [other.peak_dynamic_N()]
+        models.append({"model": name, "first_pass_peak_force_kN": pk[0] / 1e3,
+                       "last_pass_peak_force_kN": pk[-1] / 1e3,
+                       "dynamic_impulse_kN_s": other.impulse_Ns("dynamic") / 1e3})
+    response = []
+    for point, a in case.response.accel_m_s2.items():
+        rms = case.response.rms_m_s2(point)
+        response.append({"point": point, "rms_x_m_s2": float(rms[0]), "rms_y_m_s2": float(rms[1]),
+                         "rms_z_m_s2": float(rms[2]),
+                         "peak_abs_z_m_s2": float(np.max(np.abs(a[:, 2])))})
+    ex = case.exposure
+    exposure = [{"axis": axis, "weighting": r.weighting, "k_health": r.k_health,
+                 "loading_a_w_m_s2": r.a_w_m_s2, "loading_mtvv_m_s2": r.mtvv_m_s2,
+                 "loading_vdv_m_s1_75": r.vdv_m_s1_75, "crest_factor": r.crest_factor,
+                 "a8_m_s2": ex.daily.a8_axes_m_s2[i], "vdv8_m_s1_75": ex.daily.vdv8_axes_m_s1_75[i]}
+                for i, (axis, r) in enumerate(ex.loading.axes.items())]
+    sh = case.scenario.shift
+    periods = [{"period": "loading", "duration_s": ex.loading_s,
+                **{f"a_w_{a}_m_s2": r.a_w_m_s2 for a, r in ex.loading.axes.items()}},
+               {"period": "hauling and queuing", "duration_s": ex.haul_s,
+                "a_w_x_m_s2": sh.haul_a_w_x_m_s2, "a_w_y_m_s2": sh.haul_a_w_y_m_s2,
+                "a_w_z_m_s2": sh.haul_a_w_z_m_s2}]
+    return {"passes": passes, "impact_models": models, "response": response,
+            "exposure": exposure, "periods": periods, "plans": _plans_table(case, opt)}
+
+
+def _plans_table(case: CaseResult, opt) -> list[dict]:
+    sc = case.scenario
+    rows = [{"plan": "scenario's plan", "dump_height_m": sc.dump_height_m,
+             "sub_passes": sc.plan.sub_passes,
+             "door_opening_time_s": sc.shovel.door_opening_time_s,
+             "peak_force_kN": case.force.peak_dynamic_N() / 1e3,
+             "objective": getattr(case.exposure.daily, opt.column, float("nan")),
+             "shovel_cycle_time_s": case.times["shovel_cycle_time_s"]}]
+    for label, r in (("thesis (Ali 2016): H_t = 4.90 m, M = 0", opt.thesis),
+                     ("hislo's recommendation", opt.best)):
+        if r is not None:
+            rows.append({"plan": label, "dump_height_m": r["dump_height_m"],
+                         "sub_passes": int(r["sub_passes"]),
+                         "door_opening_time_s": r["door_opening_time_s"],
+                         "peak_force_kN": r["peak_force_kN"], "objective": r[opt.column],
+                         "shovel_cycle_time_s": r["shovel_cycle_time_s"]})
+    return rows
+
+
+def _rows_to_columns(rows: list[dict]) -> dict[str, list]:
+    return {k: [r.get(k) for r in rows] for k in rows[0]} if rows else {}
+
+
+def write_table(out_dir, name: str, columns: dict, metadata: dict | None = None) -> None:
+    """``name.csv`` and ``name.parquet`` in ``out_dir`` (atomic)."""
+    from pathlib import Path
+
+    from hislo.io import write_csv_atomic, write_parquet_atomic
+
+    out_dir = Path(out_dir)
+    cols = {k: (np.asarray(v) if isinstance(v, np.ndarray) else list(v))
+            for k, v in columns.items()}
+    write_csv_atomic(out_dir / f"{name}.csv", cols)
+    write_parquet_atomic(out_dir / f"{name}.parquet", cols, metadata)
+
+
+def run_provenance(case: CaseResult, opt) -> dict:
+    """Version, models, seeds and input hash of a run (report and summary.json)."""
+    import platform
+
+    from hislo.provenance import Provenance, input_hash
+
+    prov = Provenance(model=case.settings.impact_model,
+                      inputs_hash=input_hash(case.scenario.model_dump(mode="json")))
+    return {"version": prov.version, "python": prov.python, "platform": platform.platform(),
+            "created_utc": prov.created_utc, "scenario_hash": prov.inputs_hash,
+            "impact_model": case.settings.impact_model,
+            "impact_options": str(case.settings.impact_options or "defaults"),
+            "response_model": case.response.model, "exposure": "ISO 2631-1:1997 + Amd 1:2010 "
+            "weightings Wd/Wk, ISO 2631-1 Annex B, Directive 2002/44/EC",
+            "sample_rate_hz": case.settings.sample_rate_hz,
+            "seeds": "none (every stage is deterministic)",
+            "optimisation": f"grid of {len(opt.table['case'])} plans, objective "
+                            f"{opt.objective}"}
+
+
+def main_job(scenario, settings: RunSettings, out_dir, objective: str = "a8",
+             cycle_budget_s: float | None = None, executor: str = "serial",
+             workers: int | None = None, scheduler: str | None = None, console=None,
+             optimise_options: dict | None = None) -> dict:
+    """``hislo run``: the case, the impact-model comparison, the optimum plan, all outputs.
+
+    Writes into ``out_dir``: ``report.html``, ``summary.json``, every table as CSV and
+    Parquet (``force_history``, ``response``, ``passes``, ``impact_models``, ``exposure``,
+    ``shift_periods``, ``plans``, ``candidates``, ``pareto``) and the figures as PNG.
+
+    Returns
+    -------
+    dict
+        The ``summary.json`` content.
+    """
+    from pathlib import Path
+
+    from hislo.io import write_bytes_atomic, write_json_atomic, write_text_atomic
+    from hislo.reporting.report import make_figures, render_report, scenario_rows
+    from hislo.study.optimise import OBJECTIVES, optimise_plan
+
+    out = Path(out_dir)
+    for stage in STAGES:
+        stage_function(stage)  # name a missing stage before anything is computed
+    settings = replace(settings, upto="exposure")
+    with _steps(console, 6) as step:
+        step("checking the loading plan and computing the impact of each pass")
+        case = run_case(scenario, settings)
+        step("comparing the impact models and the cushioning")
+        comparison = _comparison_forces(scenario, settings)
+        no_cushion = _no_cushion(scenario, settings)
+        step("searching for the loading plan with the least operator exposure")
+        opt = optimise_plan(scenario, settings, objective, cycle_budget_s=cycle_budget_s,
+                            executor=executor, workers=workers, scheduler=scheduler,
+                            out_dir=out / "optimisation", progress=False,
+                            **(optimise_options or {}))
+        step("writing the tables")
+        tables = run_tables(case, comparison, opt)
+        write_table(out, "force_history", case.force.to_columns(), {"model": case.force.model})
+        write_table(out, "response", case.response.to_columns(), {"model": case.response.model})
+        for name in ("passes", "impact_models", "exposure", "plans"):
+            write_table(out, name, _rows_to_columns(tables[name]))
+        write_table(out, "shift_periods", _rows_to_columns(tables["periods"]))
+        write_table(out, "candidates", opt.table)
+        write_table(out, "pareto", _rows_to_columns(opt.pareto))
+        step("drawing the figures")
+        figures = make_figures(case, comparison, opt, no_cushion)
+        for name, png in figures.items():
+            write_bytes_atomic(out / f"{name}.png", png)
+        step("writing summary.json and report.html")
+        summary = case.summary()
+        summary["recommendation"] = opt.recommendation()
+        summary["provenance"] = run_provenance(case, opt)
+        summary["scenario"] = scenario.name
+        write_json_atomic(out / "summary.json", summary)
+        _, label, unit, _ = OBJECTIVES[objective]
+        context = {"title": scenario.name, "scenario_name": scenario.description or scenario.name,
+                   "scenario": scenario_rows(scenario), "summary": summary, "tables": tables,
+                   "provenance": summary["provenance"], "notes": list(NOTES),
+                   "objective_label": f"{label} [{unit}]"}
+        write_text_atomic(out / "report.html", render_report(context, figures))
+    return summary
+
+
+class _steps:
+    """A rich progress bar over the steps of the main job, in plain words."""
+
+    def __init__(self, console, total: int):
+        self.console, self.total = console, total
+        self.progress = None
+
+    def __enter__(self):
+        if self.console is None:
+            return lambda msg: None
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn
+
+        self.progress = Progress(TextColumn("{task.description}"), BarColumn(),
+                                 MofNCompleteColumn(), console=self.console)
+        self.progress.__enter__()
+        self.task = self.progress.add_task("starting", total=self.total)
+        self.n = 0
+
+        def step(msg: str):
+            if self.n:
+                self.progress.advance(self.task)
+            self.n += 1
+            self.progress.update(self.task, description=msg)
+
+        return step
+
+    def __exit__(self, *exc):
+        if self.progress is not None:
+            if exc[0] is None:
+                self.progress.update(self.task, completed=self.total, description="done")
+            self.progress.__exit__(*exc)
+        return False

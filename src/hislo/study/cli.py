@@ -1,0 +1,201 @@
+"""``hislo run``, ``hislo sweep`` and ``hislo optimise``: the main job and the studies.
+
+Thin: options are parsed here and handed to :mod:`hislo.pipeline` and :mod:`hislo.study`.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+IMPACT_HELP = ("Impact model: momentum-flux, thesis-triangular, aouad-point, single-lump "
+               "(or dem when installed); see `hislo impact models`.")
+EXECUTOR_HELP = "Where the cases are computed: serial, processes or dask (dask.distributed)."
+
+
+def _console():
+    from rich.console import Console
+
+    return Console(stderr=True)
+
+
+def _scenario(path: Path | None):
+    from hislo.scenario import default_scenario, load_scenario
+
+    return default_scenario() if path is None else load_scenario(path)
+
+
+def _executor_name(executor: str, scheduler: str | None) -> str:
+    if scheduler and executor != "dask":
+        from hislo.errors import InputError
+
+        raise InputError("--scheduler", scheduler, "only with --executor dask")
+    return executor
+
+
+def run_cmd(
+    scenario: Path = typer.Argument(None, help="Scenario TOML file (default: the built-in "
+                                    "thesis case, P&H 4100XPC into CAT 793D)."),
+    out: Path = typer.Option(Path("hislo-results/run"), "--out", help="Output folder."),
+    impact: str = typer.Option("momentum-flux", "--impact", help=IMPACT_HELP),
+    objective: str = typer.Option("a8", "--objective",
+                                  help="What the loading plan minimises: a8 (A(8), m/s²) or "
+                                       "vdv8 (VDV(8), m/s^1.75)."),
+    cycle_budget_s: float = typer.Option(None, "--cycle-budget-s",
+                                         help="Longest shovel cycle allowed [s] "
+                                              "(default: 10 % over the scenario's plan)."),
+    sample_rate_hz: float = typer.Option(2000.0, "--sample-rate-hz", help="Sample rate [Hz]."),
+    executor: str = typer.Option("serial", "--executor", help=EXECUTOR_HELP +
+                                 " Used for the loading-plan search."),
+    workers: int = typer.Option(None, "--workers", help="Worker processes."),
+    scheduler: str = typer.Option(None, "--scheduler", help="Address of a running dask "
+                                  "scheduler (with --executor dask)."),
+):
+    """The main job: impact, truck and seat response, shift exposure, the optimum loading
+    plan, and report.html + summary.json + tables + figures in --out."""
+    from hislo.pipeline import RunSettings, main_job
+
+    console = _console()
+    sc = _scenario(scenario)
+    settings = RunSettings(impact_model=impact, sample_rate_hz=sample_rate_hz)
+    summary = main_job(sc, settings, out, objective=objective, cycle_budget_s=cycle_budget_s,
+                       executor=_executor_name(executor, scheduler), workers=workers,
+                       scheduler=scheduler, console=console)
+    _print_run_summary(console, summary, out)
+
+
+def _print_run_summary(console, s: dict, out: Path) -> None:
+    ex, rec, imp = s["exposure"], s["recommendation"], s["impact"]
+    console.print(f"[bold]peak impact load[/]: {imp['peak_force_kN']:.0f} kN "
+                  f"({imp['model']})")
+    console.print(f"[bold]operator's daily exposure[/]: A(8) = {ex['a8_m_s2']:.3f} m/s² "
+                  f"({ex['a8_axis']}), VDV(8) = {ex['vdv8_m_s1_75']:.2f} m/s^1.75, ISO 2631-1 "
+                  f"caution zone: {ex['zone']}; EU 2002/44/EC: {ex['eu_2002_44']['a8_status']}")
+    console.print(f"[bold]recommended plan[/]: dump from H_t = {rec['dump_height_m']:.2f} m "
+                  f"with {rec['sub_passes']} sub-pass(es) (thesis: "
+                  f"{rec['thesis_dump_height_m']:.2f} m; safe minimum "
+                  f"{rec['min_safe_dump_height_m']:.3f} m)")
+    console.print(f"report: {out / 'report.html'}")
+
+
+def _space(grid, lhs, samples, seed, cases, mc):
+    from hislo.errors import InputError
+    from hislo.study import spaces
+
+    given = [n for n, v in (("--grid", grid), ("--lhs", lhs), ("--cases", cases),
+                            ("--mc", mc)) if v]
+    if len(given) != 1:
+        raise InputError("parameter space", given or "none",
+                         "exactly one of --grid (repeatable), --lhs (repeatable, with "
+                         "--samples), --cases FILE.csv or --mc (repeatable, with --samples)")
+    if grid:
+        return spaces.grid(dict(spaces.parse_grid_option(g) for g in grid))
+    if lhs:
+        ranges = {n: (lo, hi) for n, lo, hi in map(spaces.parse_range_option, lhs)}
+        return spaces.latin_hypercube(ranges, samples, seed)
+    if cases:
+        return spaces.cases_from_csv(cases)
+    dists = None if list(mc) == ["default"] else \
+        dict(spaces.parse_distribution_option(m) for m in mc)
+    return spaces.monte_carlo(dists, samples, seed)
+
+
+def sweep_cmd(
+    grid: list[str] = typer.Option(None, "--grid", help="FIELD=v1,v2,... (repeatable), e.g. "
+                                   "dump_height_m=7.33,6.33,4.9 (values in the field's SI "
+                                   "unit, or with a unit: '24 ft')."),
+    lhs: list[str] = typer.Option(None, "--lhs", help="FIELD=LOW:HIGH (repeatable): Latin "
+                                  "hypercube of --samples cases."),
+    cases: Path = typer.Option(None, "--cases", help="CSV file, one case a row, the header "
+                               "naming the fields."),
+    mc: list[str] = typer.Option(None, "--mc", help="Monte Carlo: FIELD=normal:MEAN,SD | "
+                                 "uniform:LOW,HIGH | triangular:LOW,MODE,HIGH | "
+                                 "lognormal:MEDIAN,SIGMA (repeatable), or 'default'."),
+    samples: int = typer.Option(20, "--samples", help="Cases of --lhs / --mc."),
+    seed: int = typer.Option(0, "--seed", help="Random seed of --lhs / --mc."),
+    scenario: Path = typer.Option(None, "--scenario", help="Base scenario TOML (default: "
+                                  "built-in)."),
+    impact: str = typer.Option("momentum-flux", "--impact", help=IMPACT_HELP),
+    upto: str = typer.Option("exposure", "--upto", help="Last stage: impact, response or "
+                             "exposure."),
+    sample_rate_hz: float = typer.Option(2000.0, "--sample-rate-hz", help="Sample rate [Hz]."),
+    executor: str = typer.Option("serial", "--executor", help=EXECUTOR_HELP),
+    workers: int = typer.Option(None, "--workers", help="Worker processes (processes, local "
+                                "dask cluster)."),
+    scheduler: str = typer.Option(None, "--scheduler", help="Address of a running dask "
+                                  "scheduler, e.g. tcp://10.0.0.5:8786."),
+    retries: int = typer.Option(1, "--retries", help="Extra attempts of a case that failed."),
+    fresh: bool = typer.Option(False, "--fresh", help="Discard an earlier run's checkpoint."),
+    out: Path = typer.Option(Path("hislo-results/sweep"), "--out", help="Output folder."),
+    quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
+):
+    """A sweep over scenario fields: results.csv and results.parquet, one row a case;
+    resumes an interrupted sweep in the same --out without recomputing finished cases."""
+    from hislo.pipeline import RunSettings, stage_function, STAGES
+    from hislo.study.sweep import run_sweep
+
+    console = _console()
+    space = _space(grid, lhs, samples, seed, cases, mc)
+    settings = RunSettings(impact_model=impact, sample_rate_hz=sample_rate_hz, upto=upto)
+    for stage in STAGES[: STAGES.index(upto) + 1]:
+        stage_function(stage)  # a missing stage is named before any case is computed
+    res = run_sweep(space, _scenario(scenario), settings,
+                    executor=_executor_name(executor, scheduler), workers=workers,
+                    scheduler=scheduler, out_dir=out, retries=retries, fresh=fresh,
+                    progress=not quiet, console=console)
+    console.print(f"{res.n_cases} cases: {res.n_cases - len(res.failed) - len(res.invalid)} "
+                  f"ok, {len(res.invalid)} rejected by the scenario checks, {len(res.failed)} "
+                  f"failed; {res.computed} computed now, {res.resumed} kept from the "
+                  f"checkpoint; {out / 'results.csv'}")
+    if res.failed:
+        console.print(f"[bold red]failed cases[/]: {res.failed} (see the error column; run "
+                      "the same command again to retry them)")
+        raise typer.Exit(1)
+
+
+def optimise_cmd(
+    scenario: Path = typer.Argument(None, help="Scenario TOML (default: built-in)."),
+    objective: str = typer.Option("a8", "--objective", help="a8, vdv8 or peak-force."),
+    impact: str = typer.Option("momentum-flux", "--impact", help=IMPACT_HELP),
+    heights: str = typer.Option(None, "--heights", help="Dumping heights H_t [m], e.g. "
+                                "7.33,6.33,4.9 (default: from the safe minimum up to the "
+                                "scenario's)."),
+    n_heights: int = typer.Option(6, "--n-heights", help="Heights of the default grid."),
+    sub_passes: str = typer.Option("0,1,2,3", "--sub-passes", help="Sub-passes M to try."),
+    door_times: str = typer.Option(None, "--door-times-s", help="Door-opening times [s]."),
+    cycle_budget_s: float = typer.Option(None, "--cycle-budget-s", help="Longest shovel "
+                                         "cycle [s] (default: 10 % over the scenario's)."),
+    sample_rate_hz: float = typer.Option(2000.0, "--sample-rate-hz", help="Sample rate [Hz]."),
+    executor: str = typer.Option("serial", "--executor", help=EXECUTOR_HELP),
+    workers: int = typer.Option(None, "--workers", help="Worker processes."),
+    scheduler: str = typer.Option(None, "--scheduler", help="Address of a dask scheduler."),
+    out: Path = typer.Option(Path("hislo-results/optimise"), "--out", help="Output folder."),
+):
+    """The loading plan (dumping height, sub-passes, door time) with the least operator
+    exposure inside the door clearance and the cycle budget; Pareto front to pareto.csv."""
+    from hislo.io import write_csv_atomic, write_json_atomic, write_parquet_atomic
+    from hislo.pipeline import RunSettings
+    from hislo.study.optimise import optimise_plan
+
+    console = _console()
+    floats = (lambda s: [float(x) for x in s.split(",") if x.strip()]) 
+    res = optimise_plan(_scenario(scenario), RunSettings(impact, sample_rate_hz=sample_rate_hz),
+                        objective, heights=floats(heights) if heights else None,
+                        sub_passes=[int(x) for x in sub_passes.split(",")],
+                        door_times=floats(door_times) if door_times else None,
+                        n_heights=n_heights, cycle_budget_s=cycle_budget_s,
+                        executor=_executor_name(executor, scheduler), workers=workers,
+                        scheduler=scheduler, out_dir=out / "candidates", console=console)
+    write_csv_atomic(out / "candidates.csv", res.table)
+    write_parquet_atomic(out / "candidates.parquet", res.table)
+    front = {k: [r[k] for r in res.pareto] for k in res.pareto[0]}
+    write_csv_atomic(out / "pareto.csv", front)
+    write_json_atomic(out / "recommendation.json", res.recommendation())
+    rec = res.recommendation()
+    console.print(f"[bold]recommended[/]: H_t = {rec['dump_height_m']:.3f} m, M = "
+                  f"{rec['sub_passes']}, door {rec['door_opening_time_s']:g} s: "
+                  f"{res.column} = {rec[res.column]:.4g}, cycle {rec['shovel_cycle_time_s']:.2f} s"
+                  f" (budget {res.cycle_budget_s:.2f} s); thesis: H_t = 4.90 m")
+    for k, why in res.held.items():
+        console.print(f"[yellow]{k}[/]: {why}")
