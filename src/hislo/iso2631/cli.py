@@ -62,18 +62,24 @@ def evaluate_cmd(
     columns: str = typer.Option("x_m_s2,y_m_s2,z_m_s2", "--columns", help=_COLUMNS_HELP),
     method: str = typer.Option("fft", "--method", help="Weighting: fft (exact) or filter."),
     sex: str = typer.Option("male", "--sex", help="ISO 2631-5 reference person: male/female."),
+    stream: bool = typer.Option(False, "--stream",
+                                help="Stream a long CSV (constant memory; digital filter; "
+                                     "no ISO 2631-5, no plots)."),
 ):
     """Evaluate a seat record: a_w, MTVV, VDV, crest factor, a_v, A(8), VDV(8), zone, EU."""
     from rich.console import Console
 
     from hislo.iso2631.evaluate import evaluate
 
-    rec = _read(file, time_column, columns, unit)
     exposure_s = None if exposure_hours is None else exposure_hours * 3600.0
     err = Console(stderr=True)
-    with err.status("weighting and evaluating (ISO 2631-1, ISO 2631-5) ..."):
-        res = evaluate(rec.accel_m_s2, rec.fs_hz, exposure_s=exposure_s, method=method,
-                       spinal_options={"sex": sex})
+    if stream:
+        res = _evaluate_streaming(file, time_column, columns, unit, exposure_s, plot_dir)
+    else:
+        rec = _read(file, time_column, columns, unit)
+        with err.status("weighting and evaluating (ISO 2631-1, ISO 2631-5) ..."):
+            res = evaluate(rec.accel_m_s2, rec.fs_hz, exposure_s=exposure_s, method=method,
+                           spinal_options={"sex": sex})
     plots = []
     if plot_dir is not None:
         from hislo.iso2631.plots import plot_all
@@ -90,6 +96,36 @@ def evaluate_cmd(
     _print_result(res, str(file))
     for p in plots:
         Console().print(f"plot: {p}")
+
+
+def _evaluate_streaming(file, time_column, columns, unit, exposure_s, plot_dir):
+    import os
+
+    from rich.console import Console
+    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+    from hislo.errors import InputError
+    from hislo.iso2631.streaming import StreamingEvaluator, iter_csv_chunks
+
+    if plot_dir is not None:
+        raise InputError("--plot-dir", str(plot_dir), "not with --stream",
+                         "plots need the whole record in memory: drop --stream")
+    fs, chunks = iter_csv_chunks(file, time_column, _columns(columns), unit)
+    ev = StreamingEvaluator(fs)
+    size = os.path.getsize(file)
+    rows_per_byte = None
+    with Progress(TextColumn("streaming the seat record"), BarColumn(),
+                  TextColumn("{task.fields[hours]:.2f} h of vibration read"),
+                  TimeRemainingColumn(), transient=True,
+                  console=Console(stderr=True)) as prog:
+        task = prog.add_task("stream", total=size, hours=0.0)
+        for chunk in chunks:
+            ev.update(chunk)
+            if rows_per_byte is None:
+                rows_per_byte = ev.n_samples / max(1, min(size, 64 << 20))
+            prog.update(task, completed=min(size, ev.n_samples / rows_per_byte),
+                        hours=ev.n_samples / fs / 3600)
+    return ev.result(exposure_s)
 
 
 def _print_result(res, source: str) -> None:

@@ -60,3 +60,16 @@ def test_shift_command_json_and_csv(tmp_path, capsys, shift_record):
     assert (tmp_path / "shocks.csv").read_text().startswith("shock,start_s,end_s")
     main(["wbv", "shift", str(p)])
     assert "without shocks" in capsys.readouterr().out
+
+
+def test_stream_option_agrees_with_in_memory(record_csv, capsys):
+    main(["wbv", "evaluate", str(record_csv), "--json"])
+    mem = json.loads(capsys.readouterr().out)
+    main(["wbv", "evaluate", str(record_csv), "--json", "--stream"])
+    st = json.loads(capsys.readouterr().out)
+    assert st["method"] == "filter-streaming" and st["iso2631_5"] is None
+    # 200 Hz record: the stream up-samples x6 with its own FIR interpolator, the in-memory
+    # path uses the exact analog response; they agree to ~0.05 % here
+    for axis in "xyz":
+        assert st["axes"][axis]["a_w_m_s2"] == pytest.approx(mem["axes"][axis]["a_w_m_s2"],
+                                                             rel=2e-3)
