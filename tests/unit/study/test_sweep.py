@@ -1,0 +1,111 @@
+"""Sweeps: one row per case, failures reported and retried, checkpoint and resume."""
+
+import json
+import math
+
+import pytest
+
+from hislo.errors import InputError
+from hislo.pipeline import RunSettings
+from hislo.scenario import default_scenario
+from hislo.study.spaces import grid
+from hislo.study.sweep import CHECKPOINT, Checkpoint, run_sweep
+
+IMPACT = RunSettings(impact_model="momentum-flux", upto="impact")
+
+
+@pytest.fixture(scope="module")
+def base():
+    return default_scenario()
+
+
+def test_one_row_per_case_with_units_and_clearance_cases_marked(base):
+    sp = grid({"dump_height_m": ["7.33", "4.9", "4.0"], "sub_passes": ["0", "1"]})
+    res = run_sweep(sp, base, IMPACT, progress=False)
+    cols = res.columns
+    assert cols["case"] == [1, 2, 3, 4, 5, 6]
+    assert cols["dump_height_m"] == [7.33, 7.33, 4.9, 4.9, 4.0, 4.0]
+    assert cols["sub_passes"] == [0, 1, 0, 1, 0, 1]
+    assert cols["status"] == ["ok"] * 4 + ["invalid"] * 2
+    assert res.invalid == [5, 6] and res.failed == []
+    assert "ClearanceError" in cols["error"][4] and "4.884" in cols["error"][4]
+    assert all(math.isnan(v) for v in cols["peak_force_kN"][4:])
+    # momentum flux, no pile yet: (1 + e) m/eps sqrt(2 g H_t) / (M + 1), e = 0
+    m, eps, g = base.shovel.payload_per_pass_kg, base.plan.dump_duration_s, 9.81
+    assert cols["peak_force_kN"][0] == pytest.approx(m / eps * math.sqrt(2 * g * 7.33) / 1e3,
+                                                     rel=1e-9)
+    assert cols["peak_force_kN"][1] == pytest.approx(cols["peak_force_kN"][0] / 2, rel=1e-9)
+    assert cols["shovel_cycle_time_s"][:2] == pytest.approx([31.28, 32.56])
+
+
+_calls = {}
+
+
+def flaky(payload):
+    """Fails on the first attempt of every case, then works (serial executor only)."""
+    key = json.dumps(payload["updates"], sort_keys=True)
+    _calls[key] = _calls.get(key, 0) + 1
+    if _calls[key] == 1:
+        raise RuntimeError("simulated worker hiccup")
+    return {"inputs": payload["updates"], "outputs": {"peak_force_kN": 1.0}}
+
+
+def broken(payload):
+    raise RuntimeError("always fails")
+
+
+def test_failed_case_is_retried_and_recorded(base):
+    _calls.clear()
+    sp = grid({"sub_passes": ["0", "1"]})
+    res = run_sweep(sp, base, IMPACT, progress=False, evaluator=flaky, retries=1)
+    assert res.columns["status"] == ["ok", "ok"]
+    assert res.columns["attempts"] == [2, 2]
+    assert res.computed == 4
+
+
+def test_case_failing_every_attempt_keeps_its_row(base, tmp_path):
+    sp = grid({"sub_passes": ["0", "1", "2"]})
+    res = run_sweep(sp, base, IMPACT, progress=False, evaluator=broken, retries=2,
+                    out_dir=tmp_path)
+    assert res.columns["case"] == [1, 2, 3]
+    assert res.columns["status"] == ["failed"] * 3
+    assert res.columns["attempts"] == [3, 3, 3]
+    assert all("always fails" in e and "after 3 attempts" in e for e in res.columns["error"])
+    assert res.failed == [1, 2, 3]
+    assert (tmp_path / "results.csv").read_text().count("failed") == 3
+
+
+def test_resume_skips_finished_cases_and_retries_failed_ones(base, tmp_path):
+    sp = grid({"dump_height_m": ["7.33", "6.33", "4.9"]})
+    first = run_sweep(sp, base, IMPACT, progress=False, out_dir=tmp_path)
+    assert first.computed == 3 and first.resumed == 0
+    again = run_sweep(sp, base, IMPACT, progress=False, out_dir=tmp_path)
+    assert again.computed == 0 and again.resumed == 3
+    assert again.columns == first.columns
+    # drop case 2 from the checkpoint and mark case 3 failed: both are computed again
+    lines = (tmp_path / CHECKPOINT).read_text().splitlines()
+    recs = [json.loads(x) for x in lines]
+    keep = [r for r in recs if r["case"] == 1]
+    bad = [dict(r, status="failed", outputs={}) for r in recs if r["case"] == 3]
+    (tmp_path / CHECKPOINT).write_text("".join(json.dumps(r) + "\n" for r in keep + bad)
+                                       + '{"case": 2, "sta')  # torn last line
+    third = run_sweep(sp, base, IMPACT, progress=False, out_dir=tmp_path)
+    assert third.resumed == 1 and third.computed == 2
+    assert third.columns == first.columns
+
+
+def test_other_sweep_in_same_folder_is_refused(base, tmp_path):
+    run_sweep(grid({"sub_passes": ["0"]}), base, IMPACT, progress=False, out_dir=tmp_path)
+    with pytest.raises(InputError, match="different sweep"):
+        run_sweep(grid({"sub_passes": ["1"]}), base, IMPACT, progress=False, out_dir=tmp_path)
+    res = run_sweep(grid({"sub_passes": ["1"]}), base, IMPACT, progress=False,
+                    out_dir=tmp_path, fresh=True)
+    assert res.computed == 1
+
+
+def test_checkpoint_ignores_torn_line(tmp_path):
+    ck = Checkpoint(tmp_path / "c.jsonl")
+    ck.append({"case": 1, "status": "ok"})
+    with open(ck.path, "a") as fh:
+        fh.write('{"case": 2, "stat')
+    assert list(ck.load()) == [1]
