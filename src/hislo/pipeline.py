@@ -580,8 +580,8 @@ def main_job(scenario, settings: RunSettings, out_dir, objective: str = "a8",
     from pathlib import Path
 
     from hislo.io import write_bytes_atomic, write_json_atomic, write_text_atomic
-    from hislo.reporting.report import make_figures, render_report, scenario_rows
-    from hislo.study.optimise import OBJECTIVES, optimise_plan
+    from hislo.reporting.report import make_figures
+    from hislo.study.optimise import optimise_plan
 
     out = Path(out_dir)
     for stage in STAGES:
@@ -612,18 +612,33 @@ def main_job(scenario, settings: RunSettings, out_dir, objective: str = "a8",
         for name, png in figures.items():
             write_bytes_atomic(out / f"{name}.png", png)
         step("writing summary.json and report.html")
-        summary = case.summary()
-        summary["recommendation"] = opt.recommendation()
-        summary["provenance"] = run_provenance(case, opt)
-        summary["scenario"] = scenario.name
+        summary = run_summary(case, opt)
         write_json_atomic(out / "summary.json", summary)
-        _, label, unit, _ = OBJECTIVES[objective]
-        context = {"title": scenario.name, "scenario_name": scenario.description or scenario.name,
-                   "scenario": scenario_rows(scenario), "summary": summary, "tables": tables,
-                   "provenance": summary["provenance"], "notes": list(NOTES),
-                   "objective_label": f"{label} [{unit}]"}
-        write_text_atomic(out / "report.html", render_report(context, figures))
+        write_text_atomic(out / "report.html", report_html(case, opt, tables, summary, figures))
     return summary
+
+
+def run_summary(case: CaseResult, opt) -> dict:
+    """The ``summary.json`` content: impact, exposure, recommendation, provenance."""
+    summary = case.summary()
+    summary["recommendation"] = opt.recommendation()
+    summary["provenance"] = run_provenance(case, opt)
+    summary["scenario"] = case.scenario.name
+    return summary
+
+
+def report_html(case: CaseResult, opt, tables: dict, summary: dict, figures: dict) -> str:
+    """The report page of a run (see :func:`hislo.reporting.report.render_report`)."""
+    from hislo.reporting.report import render_report, scenario_rows
+    from hislo.study.optimise import OBJECTIVES
+
+    sc = case.scenario
+    _, label, unit, _ = OBJECTIVES[opt.objective]
+    context = {"title": sc.name, "scenario_name": sc.description or sc.name,
+               "scenario": scenario_rows(sc), "summary": summary, "tables": tables,
+               "provenance": summary["provenance"], "notes": list(NOTES),
+               "objective_label": f"{label} [{unit}]"}
+    return render_report(context, figures)
 
 
 class _steps:

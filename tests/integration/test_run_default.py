@@ -1,0 +1,70 @@
+"""`hislo run` end to end on the built-in default scenario (P&H 4100XPC into CAT 793D)."""
+
+import json
+import math
+import subprocess
+import sys
+
+import pyarrow.parquet as pq
+import pytest
+
+from hislo.pipeline import stage_status
+
+MISSING = [v for v in stage_status().values() if v]
+TABLES = ("force_history", "response", "passes", "impact_models", "exposure",
+          "shift_periods", "plans", "candidates", "pareto")
+
+
+def _hislo(*args, **kw):
+    return subprocess.run([sys.executable, "-c", "from hislo.cli import main; main()", *args],
+                          capture_output=True, text=True, timeout=600, **kw)
+
+
+@pytest.mark.skipif(bool(MISSING), reason="; ".join(MISSING) or "all stages installed")
+def test_run_default_scenario_writes_everything(tmp_path):
+    out = tmp_path / "run"
+    done = _hislo("run", "--out", str(out), "--impact", "momentum-flux")
+    assert done.returncode == 0, done.stderr[-3000:]
+    s = json.loads((out / "summary.json").read_text())
+    # impact: momentum flux of 100 st from H_t = 7.33 m over eps = 1.28 s onto the bare
+    # floor, m sqrt(2 g H_t)/eps (thesis eq. 3.31 read as the mean momentum flux)
+    m, eps = 90718.5, 1.28
+    assert s["impact"]["peak_force_kN"] == pytest.approx(m * math.sqrt(2 * 9.81 * 7.33) / eps
+                                                         / 1e3, rel=1e-6)
+    ex = s["exposure"]
+    assert ex["a8_m_s2"] > 0 and ex["vdv8_m_s1_75"] > 0
+    assert ex["zone"] in ("below", "within", "above")
+    rec = s["recommendation"]
+    assert rec["dump_height_m"] >= rec["min_safe_dump_height_m"] - 1e-9
+    assert rec["thesis_dump_height_m"] == 4.9
+    assert rec["a8_m_s2"] <= ex["a8_m_s2"] + 1e-12  # never worse than the scenario's plan
+    assert isinstance(rec["sub_passes"], int)
+    for name in TABLES:
+        assert (out / f"{name}.csv").is_file()
+        assert pq.read_table(out / f"{name}.parquet").num_rows >= 1
+    for fig in ("force", "cushioning", "seat", "exposure", "pareto"):
+        assert (out / f"{fig}.png").read_bytes()[:4] == b"\x89PNG"
+    html = (out / "report.html").read_text()
+    assert html.count("data:image/png;base64,") == 5
+    assert "peak impact load" in done.stderr and "recommended plan" in done.stderr
+
+
+@pytest.mark.skipif(not MISSING, reason="every stage is installed")
+def test_run_names_the_missing_stage(tmp_path):
+    done = _hislo("run", "--out", str(tmp_path / "run"))
+    assert done.returncode == 2
+    text = " ".join(done.stderr.split())
+    assert "is not available in this installation" in text
+    assert "does not make up numbers" in text
+    assert "Traceback" not in done.stderr
+    assert not (tmp_path / "run" / "summary.json").exists()
+
+
+def test_run_rejects_a_plan_below_the_door_clearance(tmp_path):
+    sc = tmp_path / "low.toml"
+    sc.write_text('[shovel]\ncatalogue = "P&H 4100XPC"\n[truck]\ncatalogue = "CAT 793D"\n'
+                  '[material]\ncatalogue = "thesis rock"\n[plan]\ndump_height_m = 4.0\n')
+    done = _hislo("run", str(sc), "--out", str(tmp_path / "run"))
+    assert done.returncode == 2
+    text = " ".join(done.stderr.split())
+    assert "dump_height_m >= 4.884 m" in text and "Traceback" not in done.stderr
