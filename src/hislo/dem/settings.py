@@ -1,0 +1,47 @@
+"""Settings of a DEM run: one explicit, validated object (no global state)."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+
+class DemSettings(BaseModel):
+    """Numerical settings of a :class:`~hislo.dem.system.DemSystem`.
+
+    Unknown keywords are rejected (pydantic ``extra="forbid"``).
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    dt_s: float = Field(gt=0.0, le=1.0, description="time step [s]")
+    gravity_m_s2: tuple[float, float, float] = (0.0, 0.0, -9.81)
+    contact_model: Literal["linear", "hertz_mindlin"] = "linear"
+    skin_m: float | None = Field(None, gt=0.0,
+                                 description="Verlet skin [m]; default 0.25 x smallest radius")
+    domain_min_m: tuple[float, float, float] = (-1e9, -1e9, -1e9)
+    domain_max_m: tuple[float, float, float] = (1e9, 1e9, 1e9)
+    record_every: int = Field(1, ge=1, description="tracker sample every k-th step")
+    no_tension: bool = Field(True, description="normal contact force clipped at >= 0")
+    rolling: bool = Field(False, description="rolling resistance (materials' rolling_friction)")
+    local_damping: float = Field(0.0, ge=0.0, lt=1.0, description="PFC local damping alpha")
+    max_speed_m_s: float = Field(200.0, gt=0.0, description="runaway-speed guard [m/s]")
+    max_overlap_fraction: float = Field(0.25, gt=0.0, le=1.0,
+                                        description="overlap guard / smaller radius [-]")
+    force_dt: bool = Field(False, description="accept dt above 1/10 of the contact period")
+    max_dt_fraction: float = Field(0.1, gt=0.0, le=1.0)
+    reference_speed_m_s: float = Field(10.0, gt=0.0,
+                                       description="impact speed for the Hertz time-step check")
+    n_threads: int | None = Field(None, ge=1, description="numba threads (default: all)")
+    n_chunks: int = Field(16, ge=1, le=4096,
+                          description="fixed particle chunks: results independent of threads")
+    max_wall_contacts: int = Field(6, ge=1, le=30,
+                                   description="simultaneous wall contacts per particle")
+    max_touching_triangles: int = Field(32, ge=1, le=1024)
+    wall_match_fraction: float = Field(0.5, gt=0.0,
+                                       description="a wall contact continues (keeps its "
+                                                   "history) if its point moved < f x radius")
+    steps_per_call: int = Field(1000, ge=1, description="steps per kernel call")
+    backend: str = "numba"
+    verbose: bool = True

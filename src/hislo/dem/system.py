@@ -1,0 +1,476 @@
+"""`DemSystem`: configure → initialise → advance (the lifecycle of Chrono DEM-Engine).
+
+The system owns the particle and wall data, builds the flat arrays the backend works on,
+checks the time step, runs the backend in chunks of steps (with progress and callbacks),
+turns guard trips into :class:`~hislo.errors.SimulationError` messages and keeps the
+tracker records. Public arrays are always in the order particles were added.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from hislo.dem import timestep
+from hislo.dem.backends import get_backend
+from hislo.dem.backends import layout as L
+from hislo.dem.geometry import WallMesh, as_vertices_faces, build_wall_mesh
+from hislo.dem.materials import PAIR_FIELD_NAMES, HertzMindlinMaterial, LinearMaterial, pair_row
+from hislo.dem.motion import Fixed, Motion
+from hislo.dem.settings import DemSettings
+from hislo.dem.trackers import TrackerLog, TrackerRecord
+from hislo.errors import InputError, SimulationError, did_you_mean
+
+
+@dataclass
+class _Plane:
+    name: str
+    point: np.ndarray
+    normal: np.ndarray
+    material: str
+
+
+@dataclass
+class _Mesh:
+    name: str
+    mesh: WallMesh
+    material: str
+    motion: Motion
+    parts: dict[str, np.ndarray]
+    torque_reference: np.ndarray
+
+
+@dataclass
+class _ParticleBatch:
+    positions: np.ndarray
+    radii: np.ndarray
+    material: str
+    velocities: np.ndarray
+    omegas: np.ndarray
+
+
+@dataclass
+class _Slots:
+    names: list[str] = field(default_factory=list)
+    mesh_of: list[int] = field(default_factory=list)
+    ref: list[np.ndarray] = field(default_factory=list)
+
+
+class DemSystem:
+    """A soft-sphere DEM simulation.
+
+    Parameters
+    ----------
+    settings : DemSettings
+        Numerical settings (time step, contact model, guards, threads ...).
+
+    Examples
+    --------
+    >>> from hislo.dem import DemSystem, DemSettings, LinearMaterial
+    >>> sim = DemSystem(DemSettings(dt_s=1e-4, verbose=False))
+    >>> _ = sim.add_material(LinearMaterial("rock", 2700.0, 5e7, 3e7, 0.6, damping_ratio=0.2))
+    >>> sim.add_particles([[0, 0, 0.1]], [0.1], material="rock")
+    >>> sim.add_plane("floor", (0, 0, 0), (0, 0, 1), material="rock")
+    >>> sim.initialise(); sim.advance(steps=10); sim.step
+    10
+    """
+
+    def __init__(self, settings: DemSettings):
+        if not isinstance(settings, DemSettings):
+            raise InputError("settings", type(settings).__name__, "a DemSettings object")
+        self.settings = settings
+        self.materials: dict[str, LinearMaterial | HertzMindlinMaterial] = {}
+        self._pair_overrides: dict[tuple[str, str], dict[str, float]] = {}
+        self._batches: list[_ParticleBatch] = []
+        self._planes: list[_Plane] = []
+        self._meshes: list[_Mesh] = []
+        self._initialised = False
+        self.time_s = 0.0
+        self.step = 0
+        self.a: dict[str, np.ndarray] = {}
+        self.log: TrackerLog | None = None
+        self.contact_period_s: float | None = None
+
+    # ------------------------------------------------------------------ configure
+    def add_material(self, material: LinearMaterial | HertzMindlinMaterial) -> str:
+        """Register a material; returns its name."""
+        self._require_configuring("add_material")
+        want = "linear" if self.settings.contact_model == "linear" else "hertz_mindlin"
+        if material.model != want:
+            raise InputError(f"material {material.name!r}", type(material).__name__,
+                             f"a {'LinearMaterial' if want == 'linear' else 'HertzMindlinMaterial'}"
+                             f" (DemSettings.contact_model = {self.settings.contact_model!r})")
+        if material.name in self.materials:
+            raise InputError("material.name", material.name, "a name not used yet")
+        self.materials[material.name] = material
+        return material.name
+
+    def set_pair(self, material_a: str, material_b: str, **fields: float) -> None:
+        """Override mixed pair properties (``friction``, ``kn_N_m``, ``damping_ratio`` ...)."""
+        self._require_configuring("set_pair")
+        for m in (material_a, material_b):
+            self._material_index(m)
+        for k in fields:
+            if k not in PAIR_FIELD_NAMES:
+                raise InputError(f"set_pair({k}=...)", k, did_you_mean(k, PAIR_FIELD_NAMES))
+        self._pair_overrides[(material_a, material_b)] = dict(fields)
+
+    def add_particles(self, positions_m, radii_m, material: str, velocities_m_s=None,
+                      angular_velocities_rad_s=None) -> None:
+        """Add spheres: centres (n,3) [m], radii (n,) or scalar [m], one material."""
+        self._require_configuring("add_particles")
+        self._material_index(material)
+        pos = np.asarray(positions_m, float).reshape(-1, 3)
+        n = pos.shape[0]
+        rad = np.broadcast_to(np.asarray(radii_m, float), (n,)).copy()
+        vel = np.zeros((n, 3)) if velocities_m_s is None else \
+            np.broadcast_to(np.asarray(velocities_m_s, float), (n, 3)).copy()
+        om = np.zeros((n, 3)) if angular_velocities_rad_s is None else \
+            np.broadcast_to(np.asarray(angular_velocities_rad_s, float), (n, 3)).copy()
+        for name, arr in (("positions_m", pos), ("radii_m", rad), ("velocities_m_s", vel),
+                          ("angular_velocities_rad_s", om)):
+            bad = np.flatnonzero(~np.isfinite(arr).reshape(n, -1).all(axis=1))
+            if bad.size:
+                raise InputError(f"{name}[{bad[0]}]", arr[bad[0]].tolist(), "finite numbers")
+        if np.any(rad <= 0):
+            i = int(np.flatnonzero(rad <= 0)[0])
+            raise InputError(f"radii_m[{i}]", float(rad[i]), "> 0 m")
+        self._batches.append(_ParticleBatch(pos.copy(), rad, material, vel, om))
+
+    def add_plane(self, name: str, point_m, normal, material: str) -> None:
+        """An infinite fixed plane through ``point_m`` whose ``normal`` points to the particles."""
+        self._require_configuring("add_plane")
+        self._check_wall_name(name)
+        self._material_index(material)
+        nrm = np.asarray(normal, float)
+        if nrm.shape != (3,) or not np.linalg.norm(nrm) > 0:
+            raise InputError(f"{name}.normal", normal, "a non-zero 3-vector")
+        self._planes.append(_Plane(name, np.asarray(point_m, float).reshape(3),
+                                   nrm / np.linalg.norm(nrm), material))
+
+    def add_mesh(self, name: str, mesh, faces=None, *, material: str,
+                 parts: dict | None = None, motion: Motion | None = None,
+                 torque_reference_m=None) -> WallMesh:
+        """A rigid triangle-mesh wall.
+
+        Parameters
+        ----------
+        name : str
+            Tracker name of the mesh.
+        mesh : trimesh.Trimesh, path, or (nv, 3) vertex array [m]
+            The geometry in its reference pose (with ``faces`` when vertices are given).
+        faces : (nf, 3) int array, optional
+        material : str
+        parts : dict of str to face indices, optional
+            Named groups of faces (input face numbering) tracked separately
+            (``"floor"``, ``"walls"`` ...); a face may belong to one part only.
+        motion : Motion, optional
+            :class:`~hislo.dem.motion.Fixed` (default), ``Translation`` or ``Rotation``.
+        torque_reference_m : 3 floats, optional
+            Point (in the reference pose, it moves with the mesh) about which torques are
+            tracked [m]; default the rotation point or the origin.
+        """
+        self._require_configuring("add_mesh")
+        self._check_wall_name(name)
+        self._material_index(material)
+        verts, fcs = as_vertices_faces(mesh, faces)
+        wm = build_wall_mesh(verts, fcs, name=name)
+        motion = motion or Fixed()
+        if not isinstance(motion, Motion):
+            raise InputError(f"{name}.motion", type(motion).__name__, "Fixed, Translation or Rotation")
+        part_ids = {}
+        seen = np.full(wm.n_faces, "", dtype=object)
+        for pname, ids in (parts or {}).items():
+            ids = np.asarray(ids, np.int64).reshape(-1)
+            if ids.size and (ids.min() < 0 or ids.max() >= len(wm.face_map)):
+                raise InputError(f"{name}.parts[{pname!r}]", f"{ids.min()}..{ids.max()}",
+                                 f"face indices 0..{len(wm.face_map) - 1}")
+            mapped = wm.face_map[ids]
+            mapped = mapped[mapped >= 0]
+            clash = [s for s in seen[mapped] if s]
+            if clash:
+                raise InputError(f"{name}.parts[{pname!r}]", "faces also in part " + repr(clash[0]),
+                                 "each face in one part at most")
+            seen[mapped] = pname
+            part_ids[str(pname)] = mapped
+        if torque_reference_m is None:
+            torque_reference_m = getattr(motion, "point_m", (0.0, 0.0, 0.0))
+        self._meshes.append(_Mesh(name, wm, material, motion, part_ids,
+                                  np.asarray(torque_reference_m, float).reshape(3)))
+        return wm
+
+    # ------------------------------------------------------------------ initialise
+    def initialise(self) -> None:
+        """Check the inputs and time step, build the arrays, evaluate the initial forces."""
+        self._require_configuring("initialise")
+        if not self._batches:
+            raise InputError("particles", 0, "at least one particle (call add_particles)")
+        self._build()
+        self._check_time_step()
+        self.backend = get_backend(self.settings.backend)
+        self.backend.prepare(self)
+        self._initialised = True
+        self._run_kernel(0, L.STATUS_OK, setup=True)
+
+    # ------------------------------------------------------------------ advance
+    def advance(self, duration_s: float | None = None, steps: int | None = None, *,
+                progress: bool = False, callback=None, callback_every: int | None = None) -> None:
+        """Advance by ``steps`` time steps or by ``duration_s`` seconds (rounded to steps).
+
+        ``callback(system)`` is called every ``callback_every`` steps (default: every kernel
+        call of ``settings.steps_per_call`` steps); if it returns ``False`` the run stops.
+        """
+        if not self._initialised:
+            raise InputError("advance", "before initialise", "call initialise() first")
+        if (duration_s is None) == (steps is None):
+            raise InputError("advance", (duration_s, steps), "exactly one of duration_s or steps")
+        if steps is None:
+            if not duration_s >= 0:
+                raise InputError("duration_s", duration_s, ">= 0 s")
+            steps = int(round(duration_s / self.settings.dt_s))
+        if steps < 0:
+            raise InputError("steps", steps, ">= 0")
+        chunk = int(callback_every or self.settings.steps_per_call)
+        if chunk < 1:
+            raise InputError("callback_every", callback_every, ">= 1 step")
+        bar = _Progress(progress, steps, self)
+        done = 0
+        try:
+            while done < steps:
+                k = min(chunk, steps - done)
+                self._run_kernel(k, L.STATUS_OK)
+                done += k
+                bar.update(done)
+                if callback is not None and callback(self) is False:
+                    break
+        finally:
+            bar.close()
+
+    def settle(self, max_duration_s: float, kinetic_energy_J: float | None = None,
+               check_every_s: float = 0.05) -> float:
+        """Advance until the kinetic energy falls below ``kinetic_energy_J`` (default:
+        1e-6 × potential-energy scale m g r) or ``max_duration_s`` passes; returns the time run."""
+        if kinetic_energy_J is None:
+            g = float(np.linalg.norm(self.settings.gravity_m_s2)) or 1.0
+            kinetic_energy_J = 1e-6 * float(self.masses_kg.sum()) * g * float(self.radii_m.mean())
+        t0 = self.time_s
+        every = max(1, int(round(check_every_s / self.settings.dt_s)))
+        while self.time_s - t0 < max_duration_s:
+            self.advance(steps=every)
+            if self.kinetic_energy_J() < kinetic_energy_J:
+                break
+        return self.time_s - t0
+
+    # ------------------------------------------------------------------ results
+    def _public(self, key: str) -> np.ndarray:
+        arr = self.a[key]
+        out = np.empty_like(arr)
+        out[self.a["pid"]] = arr
+        return out
+
+    @property
+    def n_particles(self) -> int:
+        return int(self.a["x"].shape[0]) if self.a else sum(len(b.radii) for b in self._batches)
+
+    @property
+    def positions_m(self) -> np.ndarray:
+        """Centres (n,3) [m], in the order particles were added."""
+        return self._public("x")
+
+    @property
+    def velocities_m_s(self) -> np.ndarray:
+        return self._public("v")
+
+    @property
+    def angular_velocities_rad_s(self) -> np.ndarray:
+        return self._public("w")
+
+    @property
+    def radii_m(self) -> np.ndarray:
+        return self._public("rad")
+
+    @property
+    def masses_kg(self) -> np.ndarray:
+        return self._public("mass")
+
+    @property
+    def forces_N(self) -> np.ndarray:
+        """Total force (contacts + gravity) on each particle at the current step [N]."""
+        return self._public("f")
+
+    def kinetic_energy_J(self, rotational: bool = False) -> float:
+        """Translational (and optionally rotational) kinetic energy [J]."""
+        a = self.a
+        ke = 0.5 * float(np.sum(a["mass"] * np.einsum("ij,ij->i", a["v"], a["v"])))
+        if rotational:
+            inertia = 1.0 / a["invI"]
+            ke += 0.5 * float(np.sum(inertia * np.einsum("ij,ij->i", a["w"], a["w"])))
+        return ke
+
+    def count_moving(self, speed_threshold_m_s: float = 0.05) -> tuple[int, int]:
+        """(number of particles faster than the threshold, number at rest)."""
+        sp = np.linalg.norm(self.a["v"], axis=1)
+        moving = int(np.count_nonzero(sp > speed_threshold_m_s))
+        return moving, self.n_particles - moving
+
+    def tracker_names(self) -> list[str]:
+        """Names of the tracked walls and parts (``mesh/part``)."""
+        return list(self.slots.names)
+
+    def tracker(self, name: str, part: str | None = None) -> TrackerRecord:
+        """Force/torque record of a wall (or one of its parts): see :class:`TrackerRecord`."""
+        key = f"{name}/{part}" if part else name
+        if key not in self.slots.names:
+            raise InputError("tracker", key, did_you_mean(key, self.slots.names))
+        return self.log.record(self.slots.names.index(key), key, self.settings.dt_s,
+                               float(self.a["t0"][0]))
+
+    def current_wall_forces_N(self) -> dict[str, np.ndarray]:
+        """Force on every tracked wall/part at the current step [N]."""
+        return {n: self.a["wsum"][s, :3].copy() for s, n in enumerate(self.slots.names)}
+
+    def mesh_vertices_m(self, name: str) -> np.ndarray:
+        """Current (moved) vertices of a mesh [m]."""
+        names = [m.name for m in self._meshes]
+        if name not in names:
+            raise InputError("mesh", name, did_you_mean(name, names))
+        m = names.index(name)
+        return self.a["vw"][self.a["vmesh"] == m].copy()
+
+    # ------------------------------------------------------------------ I/O
+    def write_forces(self, path) -> None:
+        """Tracker records as CSV or Parquet (by suffix); columns name their unit."""
+        from hislo.dem.io import write_forces
+
+        write_forces(self, path)
+
+    def write_vtk(self, prefix) -> list:
+        """Particles (.vtu) and meshes (.vtu) of the current step for ParaView."""
+        from hislo.dem.io import write_vtk
+
+        return write_vtk(self, prefix)
+
+    def save_checkpoint(self, path) -> None:
+        """The complete state (with contact histories and tracker records), atomically."""
+        from hislo.dem.checkpoint import save_checkpoint
+
+        save_checkpoint(self, path)
+
+    @classmethod
+    def load_checkpoint(cls, path, settings: DemSettings | None = None) -> DemSystem:
+        """A system resumed from :meth:`save_checkpoint` (optionally with new settings,
+        e.g. another thread count)."""
+        from hislo.dem.checkpoint import load_checkpoint
+
+        return load_checkpoint(path, settings)
+
+    # ------------------------------------------------------------------ internals
+    def _require_configuring(self, what: str) -> None:
+        if self._initialised:
+            raise InputError(what, "after initialise",
+                             "configuration calls before initialise() only")
+
+    def _material_index(self, name: str) -> int:
+        names = list(self.materials)
+        if name not in names:
+            raise InputError("material", name,
+                             did_you_mean(name, names) if names else "add_material first")
+        return names.index(name)
+
+    def _check_wall_name(self, name: str) -> None:
+        used = [p.name for p in self._planes] + [m.name for m in self._meshes]
+        if not name or "/" in name or name in used:
+            raise InputError("wall name", name, "a new name without '/'")
+
+    def _pair_table(self) -> np.ndarray:
+        mats = list(self.materials.values())
+        nm = len(mats)
+        tab = np.zeros((nm, nm, pair_row(mats[0], mats[0]).size))
+        for i, a in enumerate(mats):
+            for j, b in enumerate(mats):
+                tab[i, j] = pair_row(a, b)
+        for (a, b), fields in self._pair_overrides.items():
+            i, j = self._material_index(a), self._material_index(b)
+            for k, val in fields.items():
+                tab[i, j, PAIR_FIELD_NAMES[k]] = tab[j, i, PAIR_FIELD_NAMES[k]] = float(val)
+        return tab
+
+    def _build(self) -> None:
+        from hislo.dem.build import build_arrays
+
+        build_arrays(self)
+
+    def _check_time_step(self) -> None:
+        period = timestep.shortest_contact_period_s(self)
+        self.contact_period_s = period
+        dt = self.settings.dt_s
+        frac = dt / period
+        msg = (f"time step {dt:.3g} s = 1/{1 / frac:.1f} of the shortest contact period "
+               f"{period * 1e3:.4g} ms")
+        if self.settings.verbose:
+            from rich.console import Console
+
+            Console(stderr=True).print(f"[dim]hislo.dem:[/] {msg}", highlight=False)
+        if frac > self.settings.max_dt_fraction and not self.settings.force_dt:
+            raise InputError("DemSettings.dt_s", dt,
+                             f"<= {self.settings.max_dt_fraction * period:.3g} s "
+                             f"({self.settings.max_dt_fraction:g} of the contact period)",
+                             hint=f"{msg}; a coarser step makes contacts inaccurate or "
+                                  "unstable; pass force_dt=True to run anyway")
+
+    def _run_kernel(self, n_steps: int, _unused: int, setup: bool = False) -> None:
+        t_start = np.arange(1, n_steps + 1) * self.settings.dt_s + self.time_s
+        poses = self._poses(t_start)
+        status, done = self.backend.run(self, poses, n_steps, setup)
+        if not setup:
+            self.step += done
+            self.time_s = float(self.step * self.settings.dt_s + self.a["t0"][0])
+        if status == L.STATUS_ERROR:
+            raise SimulationError(self._guard_message())
+
+    def _poses(self, times: np.ndarray) -> np.ndarray:
+        nm = len(self._meshes)
+        out = np.zeros((times.size, max(nm, 1), L.N_POSE))
+        for m, mesh in enumerate(self._meshes):
+            if mesh.motion.moving and times.size:
+                out[:, m] = mesh.motion.poses(times)
+        return out
+
+    def _guard_message(self) -> str:
+        from hislo.dem.guards import guard_message
+
+        return guard_message(self)
+
+
+class _Progress:
+    """A rich progress bar in words an engineer reads (simulated seconds)."""
+
+    def __init__(self, enabled: bool, total_steps: int, system: DemSystem):
+        self.bar = None
+        if not enabled or total_steps == 0:
+            return
+        from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+        self.dt = system.settings.dt_s
+        self.t0 = system.time_s
+        self.bar = Progress(TextColumn("DEM: simulated {task.fields[t]:.3f} s of "
+                                       "{task.fields[total_t]:.3f} s"), BarColumn(),
+                            TimeRemainingColumn(), transient=True)
+        self.task = self.bar.add_task("dem", total=total_steps, t=0.0,
+                                      total_t=total_steps * self.dt)
+        self.bar.start()
+
+    def update(self, done: int) -> None:
+        if self.bar:
+            self.bar.update(self.task, completed=done, t=done * self.dt)
+
+    def close(self) -> None:
+        if self.bar:
+            self.bar.stop()
+
+
+def _unit(v) -> np.ndarray:
+    v = np.asarray(v, float)
+    return v / math.sqrt(float(v @ v))

@@ -1,0 +1,74 @@
+"""Force/torque records of the walls: every k-th step plus the exact interval maxima."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class TrackerRecord:
+    """Force and torque exerted BY the particles ON one wall (or part of a mesh).
+
+    Attributes
+    ----------
+    name : str
+    time_s : (n,) array
+        Sample times [s] (every ``record_every``-th step).
+    force_N : (n, 3) array
+        Total force on the wall at the sample step [N].
+    torque_N_m : (n, 3) array
+        Torque about the wall's reference point (moving with it) [N m].
+    max_abs_force_N : (n, 3) array
+        Largest |F_x|, |F_y|, |F_z| over the steps of the interval ending at the sample [N].
+    max_force_magnitude_N : (n,) array
+        Largest |F| over the same interval [N]: no peak is lost to sub-sampling.
+    """
+
+    name: str
+    time_s: np.ndarray
+    force_N: np.ndarray
+    torque_N_m: np.ndarray
+    max_abs_force_N: np.ndarray
+    max_force_magnitude_N: np.ndarray
+
+    def peak_force_magnitude_N(self) -> float:
+        """Largest |F| over the whole record [N] (every step counted)."""
+        return float(self.max_force_magnitude_N.max()) if self.time_s.size else 0.0
+
+
+class TrackerLog:
+    """Accumulates the samples the kernels write, call after call."""
+
+    def __init__(self, n_slots: int):
+        self.n_slots = n_slots
+        self.steps: list[np.ndarray] = []
+        self.f: list[np.ndarray] = []
+        self.maxabs: list[np.ndarray] = []
+        self.maxmag: list[np.ndarray] = []
+
+    def append_raw(self, rec_step, rec_f, rec_maxabs, rec_maxmag, count: int) -> None:
+        if count:
+            self.steps.append(rec_step[:count].copy())
+            self.f.append(rec_f[:count].copy())
+            self.maxabs.append(rec_maxabs[:count].copy())
+            self.maxmag.append(rec_maxmag[:count].copy())
+
+    def arrays(self):
+        """(steps, f (n, slots, 6), maxabs (n, slots, 3), maxmag (n, slots)) concatenated."""
+        ns = max(self.n_slots, 1)
+        if not self.steps:
+            return (np.zeros(0, np.int64), np.zeros((0, ns, 6)), np.zeros((0, ns, 3)),
+                    np.zeros((0, ns)))
+        self.steps = [np.concatenate(self.steps)]
+        self.f = [np.concatenate(self.f)]
+        self.maxabs = [np.concatenate(self.maxabs)]
+        self.maxmag = [np.concatenate(self.maxmag)]
+        return self.steps[0], self.f[0], self.maxabs[0], self.maxmag[0]
+
+    def record(self, slot: int, name: str, dt_s: float, t0_s: float) -> TrackerRecord:
+        steps, f, mab, mmg = self.arrays()
+        return TrackerRecord(name=name, time_s=t0_s + steps * dt_s, force_N=f[:, slot, :3],
+                             torque_N_m=f[:, slot, 3:], max_abs_force_N=mab[:, slot],
+                             max_force_magnitude_N=mmg[:, slot])
