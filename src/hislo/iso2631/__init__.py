@@ -9,6 +9,7 @@ weighting_response(name, f_hz)            analog H(j 2 pi f) incl. band limiting
 apply_weighting(accel_m_s2, fs_hz, w)      weighted record (method "fft" or "filter")
 weighted_rms(accel_m_s2, fs_hz, w)         a_w [m/s^2]
 evaluate(accel_m_s2, fs_hz=|time_s=, exposure_s=)   -> WbvResult (.to_dict() = CLI JSON)
+evaluate_response(response, point="seat")  the same for a hislo.signals.Response
 daily_exposure([ExposurePeriod, ...])      A(8), VDV(8) of several activities of a shift
 evaluate_spinal(az_m_s2, fs_hz, ...)       ISO 2631-5:2018 D_z, D_zd, S_ed, R
 read_record(path)                          CSV/Parquet seat record -> SeatRecord
@@ -19,6 +20,7 @@ from hislo.iso2631.evaluate import (
     AxisResult,
     WbvResult,
     evaluate,
+    evaluate_response,
     sample_rate_from_time,
 )
 from hislo.iso2631.exposure import (

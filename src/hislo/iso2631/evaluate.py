@@ -148,8 +148,9 @@ class WbvResult:
 def sample_rate_from_time(time_s) -> float:
     """Sample rate [Hz] of a uniformly sampled time column; errors name the row.
 
-    Every time must lie within half a step of the uniform grid t_0 + i dt with
-    dt = (t_last - t_0)/(n - 1) (this tolerates times printed with few decimals).
+    Every step must be within 50 % of the median step, and every time within a quarter
+    step of the uniform grid t_0 + i dt with dt = (t_last - t_0)/(n - 1) (this tolerates
+    times printed with few decimals, and catches slow drift).
     """
     t = np.asarray(time_s, dtype=float)
     if t.ndim != 1 or t.size < 2:
@@ -164,13 +165,21 @@ def sample_rate_from_time(time_s) -> float:
         kind = "duplicated" if step[bad[0]] == 0 else "decreasing"
         raise InputError(f"time_s[{i}]", float(t[i]),
                          f"times strictly increasing (it is {kind}: previous {t[i - 1]!r})")
+    dt_med = float(np.median(step))
+    bad = np.flatnonzero(np.abs(step - dt_med) > 0.5 * dt_med)
+    if bad.size:
+        i = int(bad[0]) + 1
+        raise InputError(f"time_s[{i}]", float(t[i]),
+                         f"a constant step of about {dt_med:.6g} s (the step before it is "
+                         f"{step[i - 1]:.6g} s: not uniform sampling)",
+                         "resample the record to a constant rate first")
     dt = (t[-1] - t[0]) / (t.size - 1)
     dev = np.abs(t - (t[0] + dt * np.arange(t.size)))
-    bad = np.flatnonzero(dev > 0.5 * dt)
+    bad = np.flatnonzero(dev > 0.25 * dt)
     if bad.size:
         i = int(bad[0])
         raise InputError(f"time_s[{i}]", float(t[i]),
-                         f"uniform sampling within half a step of {dt:.6g} s",
+                         f"uniform sampling within a quarter step of {dt:.6g} s",
                          "resample the record to a constant rate first")
     return 1.0 / dt
 
@@ -296,3 +305,35 @@ def assemble_result(axes: dict, duration_s: float, exposure_s: float, fs_hz: flo
         zone_b2=ex.hgcz_zone(a_health, exposure_s, "B.2"),
         zone_vdv=ex.vdv_zone(eu.vdv8_m_s1_75), comfort=ex.comfort_label(a_v_comfort),
         eu=eu, spinal=spinal, method=method)
+
+
+def evaluate_response(response, point: str = "seat", resample_hz: float | None = None,
+                      **options) -> WbvResult:
+    """Evaluate one point of a :class:`hislo.signals.Response` (simulated record).
+
+    Parameters
+    ----------
+    response : hislo.signals.Response
+        Accelerations at named points [m/s^2], ``time_s`` [s].
+    point : str
+        Which point (``"seat"`` by default).
+    resample_hz : float, optional
+        Interpolate linearly onto a uniform grid at this rate [Hz] first (for solver output
+        with a variable step); without it the time must be uniform.
+    **options
+        Passed to :func:`evaluate` (``exposure_s``, ``weightings``, ``k_health`` ...).
+    """
+    from hislo.errors import did_you_mean
+
+    if point not in response.accel_m_s2:
+        raise InputError("point", point, "a point of the response",
+                         did_you_mean(point, response.accel_m_s2))
+    t = np.asarray(response.time_s, dtype=float)
+    a = np.asarray(response.accel_m_s2[point], dtype=float)
+    if resample_hz is None:
+        return evaluate(a, time_s=t, **options)
+    if not (math.isfinite(resample_hz) and resample_hz > 0):
+        raise InputError("resample_hz", resample_hz, "a sample rate > 0 Hz")
+    grid = t[0] + np.arange(int(math.floor((t[-1] - t[0]) * resample_hz)) + 1) / resample_hz
+    au = np.column_stack([np.interp(grid, t, a[:, j]) for j in range(3)])
+    return evaluate(au, fs_hz=float(resample_hz), **options)

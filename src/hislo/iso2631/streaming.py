@@ -209,7 +209,7 @@ def iter_csv_chunks(path, time_column: str = "time_s",
     """Stream a large CSV record: returns (fs_hz, iterator of (m, 3) chunks [m/s^2]).
 
     The sample rate comes from the first block; every later time is checked against the
-    uniform grid (within half a step) and a failure names the data row.
+    uniform grid (within a quarter step) and a failure names the data row.
     """
     import pyarrow as pa
     import pyarrow.csv as pacsv
@@ -242,7 +242,7 @@ def iter_csv_chunks(path, time_column: str = "time_s",
         while True:
             t = batch.column(time_column).to_numpy(zero_copy_only=False) * tf
             dev = np.abs(t - (t0[0] + dt * (row + np.arange(t.size))))
-            bad = np.flatnonzero(~(dev <= 0.5 * dt))
+            bad = np.flatnonzero(~(dev <= 0.25 * dt))
             if bad.size:
                 raise DataFileError(f"{path}: data row {row + bad[0] + 1}, column "
                                     f"{time_column!r}: {t[bad[0]]!r} is off the uniform "

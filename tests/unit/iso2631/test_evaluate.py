@@ -100,3 +100,24 @@ def test_bad_time_and_shapes():
         evaluate(np.zeros((10, 3)))
     with pytest.raises(InputError, match="weighting"):
         evaluate(np.zeros((10, 3)), FS, weightings=("Wd", "Wd", "Wz"))
+
+
+def test_evaluate_response_uniform_and_resampled():
+    from hislo.iso2631 import evaluate_response
+    from hislo.signals import Response
+
+    t, a = _record(duration_s=30.0)
+    resp = Response(time_s=t, accel_m_s2={"seat": a}, model="test")
+    r = evaluate_response(resp, spinal=False)
+    assert r.axes["z"].a_w_m_s2 == pytest.approx(evaluate(a, FS, spinal=False).axes["z"].a_w_m_s2)
+    # variable-step solver output: resample onto 1 kHz first
+    half = t.size // 2                     # step dt, then dt/2 in the second half
+    tv = np.sort(np.concatenate([t, t[half:-1] + 0.5 / FS]))
+    av = np.column_stack([np.interp(tv, t, a[:, j]) for j in range(3)])
+    rv = evaluate_response(Response(time_s=tv, accel_m_s2={"seat": av}, model="test"),
+                           resample_hz=1000.0, spinal=False)
+    assert rv.axes["z"].a_w_m_s2 == pytest.approx(r.axes["z"].a_w_m_s2, rel=0.02)
+    with pytest.raises(InputError, match="did you mean 'seat'"):
+        evaluate_response(resp, point="sear")
+    with pytest.raises(InputError, match="uniform"):
+        evaluate_response(Response(time_s=tv, accel_m_s2={"seat": av}, model="test"))
