@@ -1,0 +1,50 @@
+"""`hislo sweep` spaces from the command line and `hislo optimise`."""
+
+import json
+
+import pyarrow.parquet as pq
+import pytest
+
+from hislo.cli import main
+
+
+def _sweep(tmp_path, *args):
+    out = tmp_path / "out"
+    main(["sweep", *args, "--upto", "impact", "--sample-rate-hz", "500", "--quiet",
+          "--out", str(out)])
+    return pq.read_table(out / "results.parquet").to_pydict()
+
+
+def test_lhs_from_cli(tmp_path):
+    t = _sweep(tmp_path, "--lhs", "dump_height_m=4.9:7.33", "--lhs", "sub_passes=0:2",
+               "--samples", "5", "--seed", "2")
+    assert len(t["case"]) == 5 and all(4.9 <= h <= 7.33 for h in t["dump_height_m"])
+    assert t["status"] == ["ok"] * 5
+
+
+def test_cases_csv_from_cli(tmp_path):
+    f = tmp_path / "cases.csv"
+    f.write_text("dump_height_m,sub_passes\n7.33,0\n4.0,0\n")
+    t = _sweep(tmp_path, "--cases", str(f))
+    assert t["status"] == ["ok", "invalid"]
+
+
+def test_monte_carlo_from_cli(tmp_path):
+    t = _sweep(tmp_path, "--mc", "plan.dump_duration_s=uniform:1.1,1.5", "--samples", "4")
+    assert len(t["dump_duration_s"]) == 4 and all(1.1 <= e <= 1.5 for e in t["dump_duration_s"])
+
+
+def test_exactly_one_space(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["sweep", "--out", str(tmp_path)])
+    assert exit_info.value.code == 2
+    assert "exactly one of --grid" in " ".join(capsys.readouterr().err.split())
+
+
+def test_optimise_cli(tmp_path):
+    out = tmp_path / "opt"
+    main(["optimise", "--objective", "peak-force", "--n-heights", "2", "--sub-passes", "0,1",
+          "--sample-rate-hz", "500", "--out", str(out)])
+    rec = json.loads((out / "recommendation.json").read_text())
+    assert rec["sub_passes"] == 1 and rec["dump_height_m"] < 4.9
+    assert (out / "pareto.csv").read_text().startswith("case,")

@@ -1,0 +1,59 @@
+"""The main job's stages: timing of a load, shift periods, missing stages named."""
+
+import pytest
+
+from hislo.errors import InputError
+from hislo.pipeline import (RunSettings, StageUnavailable, loading_times, output_columns,
+                            run_case, shift_periods, stage_function)
+from hislo.scenario import default_scenario
+from hislo.study.executors import make_executor, run_case as run_outcome
+
+
+def test_loading_times_follow_the_pass_schedule():
+    sc = default_scenario().with_updates({"plan.sub_passes": 2})
+    t = loading_times(sc)
+    assert t["shovel_cycle_time_s"] == pytest.approx(3 * 1.28 + 30.0)
+    assert t["truck_loading_time_s"] == pytest.approx(2 * (3 * 1.28 + 30.0))
+    # last sub-pass of pass 2 ends at a + (3 eps + swing) + 3 eps (impact.schedule)
+    assert t["dumping_end_s"] == pytest.approx(0.1 + 3 * 1.28 + 30.0 + 3 * 1.28)
+    assert t["load_record_s"] == 60.0
+
+
+def test_force_record_covers_the_loading_window():
+    case = run_case(default_scenario(), RunSettings("momentum-flux", upto="impact",
+                                                    sample_rate_hz=500.0))
+    assert case.force.time_s[-1] == pytest.approx(60.0, abs=2 / 500)
+    assert case.response is None and case.exposure is None
+
+
+def test_shift_periods_and_too_many_loads():
+    sc = default_scenario()
+    loading, haul = shift_periods(sc, 60.0)
+    assert loading == 40 * 60.0 and haul == 8 * 3600 - 2400
+    busy = sc.with_updates({"shift.loads_per_shift": 500})
+    with pytest.raises(InputError, match="loads_per_shift"):
+        shift_periods(busy, 60.0)
+
+
+def test_missing_stage_is_named():
+    exc = StageUnavailable("response", "cannot import hislo.vibration (test)")
+    text = str(exc)
+    assert "hislo.vibration.truck_response" in text and "does not make up numbers" in text
+    assert callable(stage_function("impact"))
+
+
+def test_settings_are_checked_and_columns_carry_units():
+    with pytest.raises(InputError, match="upto"):
+        RunSettings(upto="seat")
+    cols = output_columns("exposure")
+    assert "peak_force_kN" in cols and "a8_m_s2" in cols and "vdv8_m_s1_75" in cols
+    assert "a8_m_s2" not in output_columns("impact")
+
+
+def test_outcome_wrapper_reports_errors_without_raising():
+    ok = run_outcome(lambda p: p * 2, 21)
+    assert ok["ok"] and ok["value"] == 42
+    bad = run_outcome(lambda p: 1 / p, 0)
+    assert not bad["ok"] and bad["error_type"] == "ZeroDivisionError" and not bad["hislo_error"]
+    with pytest.raises(InputError, match="did you mean 'dask'"):
+        make_executor("dusk")
