@@ -565,12 +565,16 @@ def run_provenance(case: CaseResult, opt) -> dict:
 def main_job(scenario, settings: RunSettings, out_dir, objective: str = "a8",
              cycle_budget_s: float | None = None, executor: str = "serial",
              workers: int | None = None, scheduler: str | None = None, console=None,
-             optimise_options: dict | None = None) -> dict:
+             optimise_options: dict | None = None, optimise_model: str | None = None) -> dict:
     """``hislo run``: the case, the impact-model comparison, the optimum plan, all outputs.
 
     Writes into ``out_dir``: ``report.html``, ``summary.json``, every table as CSV and
     Parquet (``force_history``, ``response``, ``passes``, ``impact_models``, ``exposure``,
     ``shift_periods``, ``plans``, ``candidates``, ``pareto``) and the figures as PNG.
+
+    The loading-plan search evaluates dozens of plans; with ``optimise_model`` (default:
+    the chosen model, or ``momentum-flux`` when that is the slow ``dem``) it uses another
+    impact model, and the recommendation says which.
 
     Returns
     -------
@@ -594,7 +598,8 @@ def main_job(scenario, settings: RunSettings, out_dir, objective: str = "a8",
         comparison = _comparison_forces(scenario, settings)
         no_cushion = _no_cushion(scenario, settings)
         step("searching for the loading plan with the least operator exposure")
-        opt = optimise_plan(scenario, settings, objective, cycle_budget_s=cycle_budget_s,
+        opt = optimise_plan(scenario, _search_settings(settings, optimise_model), objective,
+                            cycle_budget_s=cycle_budget_s,
                             executor=executor, workers=workers, scheduler=scheduler,
                             out_dir=out / "optimisation", progress=False,
                             **(optimise_options or {}))
@@ -639,6 +644,19 @@ def report_html(case: CaseResult, opt, tables: dict, summary: dict, figures: dic
                "provenance": summary["provenance"], "notes": list(NOTES),
                "objective_label": f"{label} [{unit}]"}
     return render_report(context, figures)
+
+
+SLOW_MODELS = ("dem",)
+"""Impact models too slow for the loading-plan search of ``hislo run``."""
+
+
+def _search_settings(settings: RunSettings, optimise_model: str | None) -> RunSettings:
+    """Settings of the loading-plan search (another impact model for slow ones)."""
+    model = optimise_model or ("momentum-flux" if settings.impact_model in SLOW_MODELS
+                               else settings.impact_model)
+    if model == settings.impact_model:
+        return settings
+    return replace(settings, impact_model=model, impact_options={})
 
 
 class _steps:

@@ -43,8 +43,11 @@ def run_cmd(
                                   help="What the loading plan minimises: a8 (A(8), m/s²) or "
                                        "vdv8 (VDV(8), m/s^1.75)."),
     cycle_budget_s: float = typer.Option(None, "--cycle-budget-s",
-                                         help="Longest shovel cycle allowed [s] "
+                                         help="Longest shovel cycle allowed, s "
                                               "(default: 10 % over the scenario's plan)."),
+    optimise_impact: str = typer.Option(None, "--optimise-impact",
+                                        help="Impact model of the loading-plan search "
+                                             "(default: --impact; momentum-flux for dem)."),
     sample_rate_hz: float = typer.Option(2000.0, "--sample-rate-hz", help="Sample rate [Hz]."),
     executor: str = typer.Option("serial", "--executor", help=EXECUTOR_HELP +
                                  " Used for the loading-plan search."),
@@ -61,7 +64,7 @@ def run_cmd(
     settings = RunSettings(impact_model=impact, sample_rate_hz=sample_rate_hz)
     summary = main_job(sc, settings, out, objective=objective, cycle_budget_s=cycle_budget_s,
                        executor=_executor_name(executor, scheduler), workers=workers,
-                       scheduler=scheduler, console=console)
+                       scheduler=scheduler, console=console, optimise_model=optimise_impact)
     _print_run_summary(console, summary, out)
 
 
@@ -158,14 +161,14 @@ def optimise_cmd(
     scenario: Path = typer.Argument(None, help="Scenario TOML (default: built-in)."),
     objective: str = typer.Option("a8", "--objective", help="a8, vdv8 or peak-force."),
     impact: str = typer.Option("momentum-flux", "--impact", help=IMPACT_HELP),
-    heights: str = typer.Option(None, "--heights", help="Dumping heights H_t [m], e.g. "
+    heights: str = typer.Option(None, "--heights", help="Dumping heights H_t in m, e.g. "
                                 "7.33,6.33,4.9 (default: from the safe minimum up to the "
                                 "scenario's)."),
     n_heights: int = typer.Option(6, "--n-heights", help="Heights of the default grid."),
     sub_passes: str = typer.Option("0,1,2,3", "--sub-passes", help="Sub-passes M to try."),
-    door_times: str = typer.Option(None, "--door-times-s", help="Door-opening times [s]."),
+    door_times: str = typer.Option(None, "--door-times-s", help="Door-opening times, s."),
     cycle_budget_s: float = typer.Option(None, "--cycle-budget-s", help="Longest shovel "
-                                         "cycle [s] (default: 10 % over the scenario's)."),
+                                         "cycle, s (default: 10 % over the scenario's)."),
     sample_rate_hz: float = typer.Option(2000.0, "--sample-rate-hz", help="Sample rate [Hz]."),
     executor: str = typer.Option("serial", "--executor", help=EXECUTOR_HELP),
     workers: int = typer.Option(None, "--workers", help="Worker processes."),

@@ -93,6 +93,7 @@ class OptimisationResult:
                "min_safe_dump_height_m": self.min_dump_height_m,
                "cycle_budget_s": self.cycle_budget_s,
                "thesis_dump_height_m": THESIS_DUMP_HEIGHT_M,
+               "impact_model": self.settings.get("impact_model"),
                "held_at_scenario_value": dict(self.held)}
         if self.thesis is not None:
             out["thesis_plan"] = {"dump_height_m": self.thesis["dump_height_m"],
