@@ -96,6 +96,17 @@ def _pick_columns(header: list[str], time_column: str, columns, path: str):
     return time_column, tuple(columns)
 
 
+def comment_lines(path: str) -> int:
+    """Number of leading lines starting with ``#`` (a meter's metadata preamble)."""
+    n = 0
+    with open(path, encoding="utf-8", errors="replace") as fh:
+        for line in fh:
+            if not line.startswith("#"):
+                break
+            n += 1
+    return n
+
+
 def _read_csv_table(path: str, names: list[str]) -> dict[str, np.ndarray]:
     """Read the chosen columns of a CSV as float64 (pyarrow, fast); clear errors."""
     import pyarrow as pa
@@ -103,7 +114,7 @@ def _read_csv_table(path: str, names: list[str]) -> dict[str, np.ndarray]:
 
     try:
         table = pacsv.read_csv(
-            path,
+            path, read_options=pacsv.ReadOptions(skip_rows=comment_lines(path)),
             convert_options=pacsv.ConvertOptions(
                 include_columns=names, column_types={n: pa.float64() for n in names}))
     except pa.ArrowInvalid as exc:
@@ -117,6 +128,8 @@ def _locate_bad_cell(path: str, names: list[str], exc: Exception) -> None:
     import csv
 
     with open(path, newline="", encoding="utf-8", errors="replace") as fh:
+        for _ in range(comment_lines(path)):
+            fh.readline()
         reader = csv.reader(fh)
         header = next(reader, [])
         idx = {n: header.index(n) for n in names if n in header}
@@ -138,6 +151,8 @@ def _locate_bad_cell(path: str, names: list[str], exc: Exception) -> None:
 def _header(path: str) -> list[str]:
     with open(path, encoding="utf-8", errors="replace") as fh:
         first = fh.readline()
+        while first.startswith("#"):
+            first = fh.readline()
     if not first.strip():
         raise DataFileError(f"{path}: the file is empty (expected a header line like "
                             f"'{DEFAULT_TIME_COLUMN},{','.join(DEFAULT_COLUMNS)}')")
@@ -149,6 +164,9 @@ def _header(path: str) -> list[str]:
 def read_record(path: str | os.PathLike, time_column: str = DEFAULT_TIME_COLUMN,
                 columns=DEFAULT_COLUMNS, unit: str | None = None) -> SeatRecord:
     """Read a seat record from CSV (``.csv``, ``.txt``) or Parquet (``.parquet``).
+
+    Leading lines that start with ``#`` (a meter's metadata) are skipped; the next line is
+    the header.
 
     Parameters
     ----------

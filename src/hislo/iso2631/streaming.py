@@ -215,7 +215,13 @@ def iter_csv_chunks(path, time_column: str = "time_s",
     import pyarrow.csv as pacsv
 
     from hislo.errors import DataFileError
-    from hislo.iso2631.records import _accel_factor, _header, _pick_columns, _time_factor
+    from hislo.iso2631.records import (
+        _accel_factor,
+        _header,
+        _pick_columns,
+        _time_factor,
+        comment_lines,
+    )
 
     path = str(path)
     header = _header(path)
@@ -224,7 +230,8 @@ def iter_csv_chunks(path, time_column: str = "time_s",
     factors = np.array([_accel_factor(c, unit, path) for c in columns])
     tf = _time_factor(time_column, path)
     reader = pacsv.open_csv(
-        path, read_options=pacsv.ReadOptions(block_size=block_bytes),
+        path, read_options=pacsv.ReadOptions(block_size=block_bytes,
+                                                skip_rows=comment_lines(path)),
         convert_options=pacsv.ConvertOptions(include_columns=names,
                                              column_types={n: pa.float64() for n in names}))
     first = reader.read_next_batch()

@@ -82,3 +82,16 @@ def test_unknown_units(tmp_path):
         read_record(q, time_column="clock")
     with pytest.raises(DataFileError, match="no such file"):
         read_record(tmp_path / "absent.csv")
+
+
+def test_comment_preamble_is_skipped(tmp_path):
+    p = _write(tmp_path, "# meter: seat pad SN 123\n# units: m/s^2\n" + HEAD + _rows())
+    rec = read_record(p)
+    assert rec.fs_hz == pytest.approx(100.0) and rec.accel_m_s2.shape == (10, 3)
+    bad = _write(tmp_path, "# meter\n" + HEAD + "0,1,1,1\n0.01,x,1,1\n", "bad.csv")
+    with pytest.raises(DataFileError, match=r"data row 2, column 'x_m_s2': 'x'"):
+        read_record(bad)
+    from hislo.iso2631.streaming import iter_csv_chunks
+
+    fs, chunks = iter_csv_chunks(p)
+    assert fs == pytest.approx(100.0) and sum(c.shape[0] for c in chunks) == 10
