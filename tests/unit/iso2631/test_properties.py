@@ -39,7 +39,7 @@ def test_weighting_is_linear_and_shift_invariant(name, seed):
     # its energy at 1 kHz, see docs/iso2631.md), so the samples cut at the end leak back
     d = np.concatenate([np.zeros(100), x[:-100]])
     err = np.abs(apply_weighting(d, fs, name)[100:] - fx[:-100])
-    assert err.max() < 1e-3 * np.abs(fx).max()
+    assert err.max() < 1e-2 * np.abs(fx).max()      # last samples (Wj: 0.2 %)
     assert err[:2000].max() < 1e-4 * np.abs(fx).max()
 
 
