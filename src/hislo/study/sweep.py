@@ -321,6 +321,37 @@ def write_results(result: SweepResult, out_dir: Path, definition: dict) -> None:
                                        "space_kind": definition["space"]["kind"],
                                        "seed": definition["space"]["seed"]})}
     write_parquet_atomic(out_dir / "results.parquet", cols, metadata=meta)
+    if definition["space"]["kind"] in ("monte-carlo", "latin-hypercube", "csv"):
+        stats = statistics(result)
+        if stats["output"]:
+            write_csv_atomic(out_dir / "statistics.csv", stats)
+
+
+def statistics(result: SweepResult) -> dict[str, list]:
+    """Spread of every numeric output over the ``ok`` cases (Monte Carlo, hypercube).
+
+    Returns
+    -------
+    dict of str to list
+        Columns ``output``, ``n_ok``, ``mean``, ``std``, ``p05``, ``p50``, ``p95``, ``min``,
+        ``max`` (each in the unit of its output column).
+    """
+    ok = [i for i, s in enumerate(result.columns["status"]) if s == "ok"]
+    stats: dict[str, list] = {k: [] for k in ("output", "n_ok", "mean", "std", "p05", "p50",
+                                              "p95", "min", "max")}
+    skip = {"case", "attempts"}
+    for name, col in result.columns.items():
+        vals = [col[i] for i in ok]
+        if name in skip or not vals or not all(isinstance(v, (int, float)) and
+                                               not isinstance(v, bool) for v in vals):
+            continue
+        v = np.asarray(vals, dtype=float)
+        p05, p50, p95 = np.percentile(v, [5, 50, 95])
+        for key, val in (("output", name), ("n_ok", len(v)), ("mean", v.mean()),
+                         ("std", v.std(ddof=1) if len(v) > 1 else 0.0), ("p05", p05),
+                         ("p50", p50), ("p95", p95), ("min", v.min()), ("max", v.max())):
+            stats[key].append(val)
+    return stats
 
 
 def read_results(path: str | os.PathLike) -> dict[str, list]:
@@ -385,4 +416,5 @@ def _progress_bar(enabled: bool, total: int, already: int, console, ex):
     return _RichBar(total, already, console, ex) if enabled else _NoBar()
 
 
-__all__ = ["Checkpoint", "SweepResult", "read_results", "run_sweep", "write_results"]
+__all__ = ["Checkpoint", "SweepResult", "read_results", "run_sweep", "statistics",
+           "write_results"]

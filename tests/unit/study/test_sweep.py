@@ -109,3 +109,43 @@ def test_checkpoint_ignores_torn_line(tmp_path):
     with open(ck.path, "a") as fh:
         fh.write('{"case": 2, "stat')
     assert list(ck.load()) == [1]
+
+
+def test_sweep_table_agrees_with_the_vectorised_peaks(base):
+    """Two independent paths: sampled histories through the sweep vs closed-form peaks."""
+    import numpy as np
+
+    from hislo.impact.peaks import momentum_flux_peak_N, thesis_peak_N
+
+    heights, subs = [7.33, 6.33, 6.0, 5.5, 5.33, 5.0, 4.9], [0, 1, 2, 3]
+    sp = grid({"dump_height_m": heights, "sub_passes": subs})
+    h = np.array([c["plan.dump_height_m"] for c in sp.cases])
+    m = np.array([c["plan.sub_passes"] for c in sp.cases])
+    mass, eps = base.shovel.payload_per_pass_kg, base.plan.dump_duration_s
+    tri = run_sweep(sp, base, RunSettings("thesis-triangular", upto="impact"), progress=False)
+    np.testing.assert_allclose(tri.columns["peak_force_kN"],
+                               thesis_peak_N(h, m, eps, mass) / 1e3, rtol=1e-3)
+    mf = run_sweep(sp, base, RunSettings("momentum-flux", upto="impact"), progress=False)
+    kw = dict(bulk_density_kg_m3=base.material.bulk_density_kg_m3,
+              floor_area_m2=base.truck.floor_area_m2)
+    np.testing.assert_allclose(mf.columns["first_pass_peak_force_kN"],
+                               momentum_flux_peak_N(h, m, eps, mass, **kw) / 1e3, rtol=1e-9)
+    np.testing.assert_allclose(mf.columns["last_pass_peak_force_kN"],
+                               momentum_flux_peak_N(h, m, eps, mass, pass_index=1, **kw) / 1e3,
+                               rtol=1e-9)
+
+
+def test_monte_carlo_statistics(base, tmp_path):
+    import numpy as np
+
+    from hislo.study.spaces import monte_carlo
+    from hislo.study.sweep import statistics
+
+    sp = monte_carlo({"plan.dump_duration_s": ("uniform", 1.1, 1.5)}, n=8, seed=1)
+    res = run_sweep(sp, base, IMPACT, progress=False, out_dir=tmp_path)
+    st = statistics(res)
+    i = st["output"].index("peak_force_kN")
+    peaks = np.array(res.columns["peak_force_kN"])
+    assert st["n_ok"][i] == 8 and st["mean"][i] == pytest.approx(peaks.mean())
+    assert st["min"][i] <= st["p05"][i] <= st["p50"][i] <= st["p95"][i] <= st["max"][i]
+    assert (tmp_path / "statistics.csv").read_text().startswith("output,n_ok,mean")
