@@ -27,6 +27,16 @@ def _columns(text: str) -> tuple[str, str, str]:
     return cols
 
 
+def _exposure_s(hours: float | None) -> float | None:
+    from hislo.errors import InputError
+
+    if hours is None:
+        return None
+    if not (math.isfinite(hours) and 0 < hours <= 24):
+        raise InputError("--exposure-hours", hours, "a daily exposure in hours, 0 < H <= 24")
+    return hours * 3600.0
+
+
 def _fmt(v, digits=3) -> str:
     if v is None or (isinstance(v, float) and math.isinf(v)):
         return "never"
@@ -71,7 +81,7 @@ def evaluate_cmd(
 
     from hislo.iso2631.evaluate import evaluate
 
-    exposure_s = None if exposure_hours is None else exposure_hours * 3600.0
+    exposure_s = _exposure_s(exposure_hours)
     err = Console(stderr=True)
     if stream:
         res = _evaluate_streaming(file, time_column, columns, unit, exposure_s, plot_dir)
@@ -191,10 +201,10 @@ def shift_cmd(
 
     from hislo.iso2631.shocks import analyse_shift
 
+    exposure_s = _exposure_s(exposure_hours)
     rec = _read(file, time_column, columns, unit)
     with Console(stderr=True).status("finding the loading shocks ..."):
-        res = analyse_shift(rec.accel_m_s2, rec.fs_hz,
-                            None if exposure_hours is None else exposure_hours * 3600.0,
+        res = analyse_shift(rec.accel_m_s2, rec.fs_hz, exposure_s,
                             threshold_m_s2, threshold_factor)
     if csv_out is not None:
         from hislo.io import write_csv_atomic

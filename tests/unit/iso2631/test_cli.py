@@ -73,3 +73,10 @@ def test_stream_option_agrees_with_in_memory(record_csv, capsys):
     for axis in "xyz":
         assert st["axes"][axis]["a_w_m_s2"] == pytest.approx(mem["axes"][axis]["a_w_m_s2"],
                                                              rel=2e-3)
+
+
+def test_bad_exposure_hours(record_csv, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["wbv", "evaluate", str(record_csv), "--exposure-hours", "-2"])
+    assert exc.value.code == 2
+    assert "--exposure-hours = -2.0 is not valid" in capsys.readouterr().err
