@@ -26,8 +26,6 @@ import numpy as np
 from numba import njit, prange
 
 from hislo.dem.backends._contact import (
-    FEAT_FACE,
-    FEAT_VERT_A,
     closest_point_triangle,
     contact_force,
     rolling_torque,
@@ -491,60 +489,49 @@ def _add_wall_load(wbuf, c, slot, ref, fx, fy, fz, qx, qy, qz):
     wbuf[c, slot, 5] -= rx * fy - ry * fx
 
 
-@njit(cache=True, inline="always")
-def _edge_or_vertex_key(tri_v, tri_e, t, feat):
-    if feat == FEAT_FACE:
-        return t
-    if feat < FEAT_VERT_A:
-        return tri_e[t, feat - 1]
-    return tri_v[t, feat - FEAT_VERT_A]
-
-
 @njit(cache=True)
-def _dedup_mesh_contacts(c, nc, sc_t, sc_feat, sc_key, sc_acc, tri_v, tri_e, e_v):
-    """Accept face contacts; drop edge/vertex contacts already covered (no double count)."""
+def _dedup_mesh_contacts(c, nc, sc_t, sc_key, sc_acc, sc_q, tri_mesh, px, py, pz, eps):
+    """Keep the contacts that are not shadowed: no double counting at shared features.
+
+    Contacts are taken closest first; a contact at point q is dropped when q lies on or
+    behind (within ``eps`` m) the tangent plane of an already accepted contact of the same
+    mesh (the plane through its point, normal to its contact normal). On a flat mesh this
+    keeps exactly one contact whatever face, edge or vertex the closest point falls on; on
+    a convex edge one; in a concave corner (floor and wall) both.
+    """
+    # order by distance (insertion sort; ties keep index order)
     for q in range(nc):
-        sc_acc[c, q] = 1 if sc_feat[c, q] == FEAT_FACE else 0
-    for q in range(nc):
-        feat = sc_feat[c, q]
-        if feat == FEAT_FACE or feat >= FEAT_VERT_A:
-            continue
-        e = sc_key[c, q]
-        ok = True
-        for p in range(nc):
-            if sc_acc[c, p] == 0:
-                continue
-            if sc_feat[c, p] == FEAT_FACE:
-                tf = sc_t[c, p]
-                if tri_e[tf, 0] == e or tri_e[tf, 1] == e or tri_e[tf, 2] == e:
-                    ok = False
-                    break
-            elif sc_key[c, p] == e:
-                ok = False
+        sc_key[c, q] = q
+    for q in range(1, nc):
+        k = sc_key[c, q]
+        dk = (px - sc_q[c, k, 0]) ** 2 + (py - sc_q[c, k, 1]) ** 2 + (pz - sc_q[c, k, 2]) ** 2
+        j = q - 1
+        while j >= 0:
+            kj = sc_key[c, j]
+            dj = ((px - sc_q[c, kj, 0]) ** 2 + (py - sc_q[c, kj, 1]) ** 2
+                  + (pz - sc_q[c, kj, 2]) ** 2)
+            if dj <= dk:
                 break
-        if ok:
-            sc_acc[c, q] = 1
+            sc_key[c, j + 1] = kj
+            j -= 1
+        sc_key[c, j + 1] = k
     for q in range(nc):
-        feat = sc_feat[c, q]
-        if feat < FEAT_VERT_A:
-            continue
-        vv = sc_key[c, q]
+        sc_acc[c, q] = 0
+    for oq in range(nc):
+        q = sc_key[c, oq]
+        m = tri_mesh[sc_t[c, q]]
         ok = True
-        for p in range(nc):
-            if sc_acc[c, p] == 0:
+        for op in range(oq):
+            p = sc_key[c, op]
+            if sc_acc[c, p] == 0 or tri_mesh[sc_t[c, p]] != m:
                 continue
-            fp_ = sc_feat[c, p]
-            if fp_ == FEAT_FACE:
-                tf = sc_t[c, p]
-                if tri_v[tf, 0] == vv or tri_v[tf, 1] == vv or tri_v[tf, 2] == vv:
-                    ok = False
-                    break
-            elif fp_ < FEAT_VERT_A:
-                e = sc_key[c, p]
-                if e_v[e, 0] == vv or e_v[e, 1] == vv:
-                    ok = False
-                    break
-            elif sc_key[c, p] == vv:
+            nx = px - sc_q[c, p, 0]
+            ny = py - sc_q[c, p, 1]
+            nz = pz - sc_q[c, p, 2]
+            nn = math.sqrt(nx * nx + ny * ny + nz * nz)
+            side = ((sc_q[c, q, 0] - sc_q[c, p, 0]) * nx + (sc_q[c, q, 1] - sc_q[c, p, 1]) * ny
+                    + (sc_q[c, q, 2] - sc_q[c, p, 2]) * nz)
+            if side <= eps * nn:
                 ok = False
                 break
         if ok:
@@ -572,7 +559,7 @@ def _match_slot(ws_wall, ws_cp, i, maxw, wall, qx, qy, qz, lim2, used):
 @njit(cache=True)
 def _wall_contact(c, i, nnew, wall, mat_w, qx, qy, qz, nx, ny, nz, delta, ux, uy, uz,
                   ox, oy, oz, x, v, w, rad, mass, mat, ws_wall, ws_cp, ws_h, sn_wall, sn_cp,
-                  sn_h, ptab, ip, fp, used):
+                  sn_h, ptab, ip, fp, used, update_hist):
     """One particle–wall contact: history slot, force on the particle (force, torque)."""
     maxw = ip[IP_MAXW]
     ri = rad[i]
@@ -594,7 +581,7 @@ def _wall_contact(c, i, nnew, wall, mat_w, qx, qy, qz, nx, ny, nz, delta, ux, uy
     P = ptab[mat[i], mat_w]
     hh = sn_h[c]
     fx, fy, fz, sx, sy, sz, fn = contact_force(
-        ip[IP_MODEL], ip[IP_NO_TENSION] != 0, True, nx, ny, nz, delta,
+        ip[IP_MODEL], ip[IP_NO_TENSION] != 0, update_hist, nx, ny, nz, delta,
         v[i, 0] - ux, v[i, 1] - uy, v[i, 2] - uz, ri * w[i, 0], ri * w[i, 1], ri * w[i, 2],
         mass[i], ri, P, hh, nnew, fp[FP_DT])
     tx = -ri * (ny * sz - nz * sy)
@@ -701,7 +688,7 @@ def particle_pass(x, v, w, f, tq, rad, mass, invm, invI, mat, xref, ws_wall, ws_
                 gx, gy, gz, hx, hy, hz, used = _wall_contact(
                     c, i, nnew, pl_slot[p], pl_mat[p], qx, qy, qz, pl_n[p, 0], pl_n[p, 1],
                     pl_n[p, 2], delta, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, x, v, w, rad, mass, mat,
-                    ws_wall, ws_cp, ws_h, sn_wall, sn_cp, sn_h, ptab, ip, fp, used)
+                    ws_wall, ws_cp, ws_h, sn_wall, sn_cp, sn_h, ptab, ip, fp, used, write_slots)
                 fx += gx
                 fy += gy
                 fz += gz
@@ -732,13 +719,13 @@ def particle_pass(x, v, w, f, tq, rad, mass, invm, invI, mat, xref, ws_wall, ws_
                     break
                 sc_t[c, nc] = t
                 sc_feat[c, nc] = feat
-                sc_key[c, nc] = _edge_or_vertex_key(tri_v, tri_e, t, feat)
                 sc_q[c, nc, 0] = qx
                 sc_q[c, nc, 1] = qy
                 sc_q[c, nc, 2] = qz
                 nc += 1
             if nc > 0:
-                _dedup_mesh_contacts(c, nc, sc_t, sc_feat, sc_key, sc_acc, tri_v, tri_e, e_v)
+                _dedup_mesh_contacts(c, nc, sc_t, sc_key, sc_acc, sc_q, tri_mesh, x[i, 0],
+                                     x[i, 1], x[i, 2], 1e-7 * ri)
             for q in range(nc):
                 if sc_acc[c, q] == 0:
                     continue
@@ -795,7 +782,7 @@ def particle_pass(x, v, w, f, tq, rad, mass, invm, invI, mat, xref, ws_wall, ws_
                 gx, gy, gz, hx, hy, hz, used = _wall_contact(
                     c, i, nnew, mesh_slot[m], mesh_mat[m], qx, qy, qz, nx, ny, nz, delta,
                     ux, uy, uz, ox, oy, oz, x, v, w, rad, mass, mat, ws_wall, ws_cp, ws_h,
-                    sn_wall, sn_cp, sn_h, ptab, ip, fp, used)
+                    sn_wall, sn_cp, sn_h, ptab, ip, fp, used, write_slots)
                 fx += gx
                 fy += gy
                 fz += gz
