@@ -128,7 +128,7 @@ def floor_height_m(truck, x_m, y_m=0.0):
 
 
 def truck_body_mesh(truck, *, canopy_length_m: float = 2.5, canopy_rise_m: float = CANOPY_RISE_M,
-                    tail_lip_m: float = 0.3, panel_size_m: float = 1.0) -> PartMesh:
+                    tail_lip_m: float = 0.6, panel_size_m: float = 1.0) -> PartMesh:
     """Inside surfaces of the haul-truck body as a triangle mesh with named parts.
 
     Parameters
@@ -141,7 +141,9 @@ def truck_body_mesh(truck, *, canopy_length_m: float = 2.5, canopy_rise_m: float
     canopy_rise_m : float
         Height of the front wall and canopy above the rim [m] (Table 5.1: 0.623 m).
     tail_lip_m : float
-        Height of the lip at the tail end of the floor (part ``tail``) [m].
+        Length of the lip rising at 60° at the tail end of the floor (part ``tail``, with
+        the two side plates that close its ends) [m]; it keeps rock that bounces along the
+        floor in the body (a simplification of the 793D's tail chute).
     panel_size_m : float
         Target triangle size [m].
 
@@ -177,8 +179,11 @@ def truck_body_mesh(truck, *, canopy_length_m: float = 2.5, canopy_rise_m: float
            (hx + canopy_length_m, -hy, top + 0.1))
     if tail_lip_m > 0:
         zt = zf(-hx)
-        d = tail_lip_m / math.sqrt(2)
-        b.quad("tail", (-hx, -hy, zt), (-hx, hy, zt), (-hx - d, hy, zt + d), (-hx - d, -hy, zt + d))
+        dx, dz = tail_lip_m * math.cos(math.radians(60)), tail_lip_m * math.sin(math.radians(60))
+        b.quad("tail", (-hx, -hy, zt), (-hx, hy, zt), (-hx - dx, hy, zt + dz), (-hx - dx, -hy, zt + dz))
+        for s in (-1, 1):  # the side walls close the lip's ends
+            y = s * hy
+            b.quad("tail", (-hx, y, zt), (-hx - dx, y, zt + dz), (-hx - dx, y, c), (-hx, y, c))
     return b.build(f"{truck.name} body")
 
 

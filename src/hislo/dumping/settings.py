@@ -29,9 +29,18 @@ class DumpSettings(BaseModel):
     analysis_interval_s: float = Field(0.01, gt=0, le=0.5,
         description="Interval at which particle states are scanned for the discharge "
                     "history, the material at rest and the progress display [s].")
+    skin_fraction: float = Field(0.6, gt=0, le=3,
+        description="Verlet skin of the neighbour lists as a fraction of the smallest "
+                    "radius (larger: fewer rebuilds while the stream falls fast) [-].")
     n_threads: int | None = Field(None, ge=1, le=256, description="Threads (None: all).")
     backend: str = Field("numba", description="hislo.dem backend name.")
     seed: int = Field(1, ge=0, description="Seed of the particle placement.")
+
+    rolling_friction: float = Field(0.15, ge=0, le=1,
+        description="Rolling resistance μ_r of the spheres (constant-torque model). Not in "
+                    "Table 5.2: it stands in for the angularity of blasted rock, without "
+                    "which spheres roll down the 8° floor for ever and never settle; 0.15 "
+                    "exceeds tan 8° = 0.14 [-].")
 
     # -- scaling for fast tests ------------------------------------------------------
     mass_scale: float = Field(1.0, gt=0, le=1.0,
@@ -45,8 +54,12 @@ class DumpSettings(BaseModel):
     dipper_x_from_front_fraction: float = Field(0.35, ge=0.15, le=0.85,
         description="Dipper centre behind the front wall, as a fraction of the body's "
                     "floor length (first passes go to the front half) [-].")
-    dipper_y_m: float = Field(0.0, ge=-3, le=3, description="Dipper centre, lateral [m].")
-    fill_porosity: float = Field(0.62, ge=0.45, le=0.85,
+    dipper_y_m: float | None = Field(None, ge=-3, le=3,
+        description="Dipper centre, lateral [m]. None: placed so that the tip of the open "
+                    "door is 0.15 dipper lengths left of the centreline, because the open "
+                    "door chutes the load towards the lip side (-y) and the operator aims "
+                    "the stream at the middle of the body.")
+    fill_porosity: float = Field(0.66, ge=0.45, le=0.85,
         description="Porosity of the loose random placement that is settled in the "
                     "dipper (random placement cannot reach the packed 0.33) [-].")
     fill_settle_max_s: float = Field(4.0, gt=0, le=60,
@@ -60,11 +73,15 @@ class DumpSettings(BaseModel):
     door_delay_s: float = Field(0.2, ge=0, le=10,
         description="Time from the start of a pass (fill at rest) to the door starting "
                     "to open [s].")
+    bed_relax_s: float = Field(0.5, ge=0, le=10,
+        description="Extra time before the door opens on passes after the first, in which "
+                    "the bed re-mobilises the tangential contact forces a fresh DEM system "
+                    "does not carry over [s].")
     pass_max_s: float = Field(20.0, gt=0, le=300,
         description="Longest simulated time of one pass from the door opening [s].")
     settled_speed_m_s: float = Field(0.1, gt=0, le=2,
         description="A particle slower than this counts as at rest [m/s].")
-    settled_fraction: float = Field(0.99, gt=0.5, le=1.0,
+    settled_fraction: float = Field(0.97, gt=0.5, le=1.0,
         description="A pass is settled once this fraction of the particles is at rest "
                     "and the force on the body is within settled_force_tolerance of "
                     "the weight [-].")

@@ -75,8 +75,11 @@ def test_mesh_roundtrip_and_part_classification(scen, tmp_path):
         path = body.save(tmp_path / f"body.{ext}")
         back = g.load_user_mesh(path)
         assert len(back.faces) == len(body.faces)
-        for part in ("floor", "sides", "front"):
+        for part in ("floor", "front"):
             assert len(back.parts[part]) == len(body.parts[part])
+        # the tail's end plates are vertical: the classifier puts them with the sides
+        assert len(back.parts["sides"]) + len(back.parts["tail"]) == \
+            len(body.parts["sides"]) + len(body.parts["tail"])
     mm = g.load_user_mesh(tmp_path / "body.stl", scale_to_m=1e-3, parts="single")
     assert np.ptp(mm.vertices_m[:, 1]) == pytest.approx(6.5e-3)
     with pytest.raises(DataFileError):

@@ -1,0 +1,175 @@
+"""From DEM pass records to a ForceHistory, per-pass figures and the momentum-flux check.
+
+Sign convention (:class:`hislo.signals.ForceHistory`): the engine's trackers give the
+force the particles exert ON the body; the load reported here is (F_x, F_y, −F_z), i.e.
+vertical load positive when pressing down, horizontal components as exerted on the body
+in truck axes (x forward, y left).
+
+Static and dynamic parts. The static part is the weight of the material that has
+*arrived* in the body, g·M_arrived(t): a particle counts from the first scan at which its
+downward speed has fallen below half the largest it reached after leaving the dipper (it
+has been stopped by the floor, a wall or the pile); once every particle is at rest this
+is exactly the weight of the material at rest. The dynamic part is total − static: the
+momentum the stream gives up on arrival plus the ringing of the bed. This is the same
+split as the momentum-flux model (F = (1+e) ṁ v + g M), so the two compare directly.
+``at_rest_kg`` (speed below ``settled_speed_m_s``) is reported alongside.
+
+Momentum flux driven by the DEM's own discharge (``momentum_flux_from_discharge``): each
+particle's crossing of the rim plane (time t_c, vertical speed u_c) is carried down to the
+pile surface h_s(t_c) measured under the dipper by free fall, arriving at
+t_a = t_c + τ with speed v = √(u_c² + 2 g (C − h_s)); F(t) = (1 + e) Σ m_i v_i δ(t − t_a,i)
+(binned on the force samples and averaged over ``peak_window_s``) + g M(t), with e the
+material's ``stream_restitution`` (physics notes §2.1).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from hislo.dumping.passes import PassRecord
+from hislo.dumping.settings import DumpSettings
+from hislo.scenario.models import GRAVITY_M_S2
+from hislo.signals import ForceHistory, PassInfo
+
+
+@dataclass(frozen=True)
+class PassFigures:
+    """Per-pass results, times global [s], forces [N] (vertical, downward positive)."""
+
+    index: int
+    door_open_s: float
+    first_contact_s: float | None  # load 2 % of the pass weight above its pre-door level
+    peak_s: float
+    peak_dynamic_N: float
+    peak_total_N: float
+    raw_peak_total_N: float
+    shovel_done_s: float | None
+    settled_s: float | None
+    static_after_N: float
+    weight_in_body_N: float
+    mf_peak_dynamic_N: float
+    mf_peak_total_N: float
+    mass_kg: float
+
+
+def moving_average(a: np.ndarray, window: int) -> np.ndarray:
+    """Centred moving average over ``window`` samples (edges: shorter windows)."""
+    if window <= 1:
+        return np.asarray(a, float).copy()
+    a = np.asarray(a, float)
+    c = np.cumsum(np.r_[0.0, a])
+    n = len(a)
+    lo = np.clip(np.arange(n) - window // 2, 0, n)
+    hi = np.clip(lo + window, 0, n)
+    lo = np.clip(hi - window, 0, n)
+    return (c[hi] - c[lo]) / (hi - lo)
+
+
+def _window(settings: DumpSettings, time_s: np.ndarray) -> int:
+    dt = float(np.median(np.diff(time_s))) if len(time_s) > 1 else 1.0
+    return max(1, int(round(settings.peak_window_s / dt)))
+
+
+def _static_series(rec: PassRecord, t: np.ndarray) -> np.ndarray:
+    s = rec.scan
+    return GRAVITY_M_S2 * np.interp(t, s["time_s"], s["arrived_kg"])
+
+
+def momentum_flux_from_discharge(rec: PassRecord, scenario, settings: DumpSettings,
+                                 prior_mass_kg: float) -> tuple[np.ndarray, np.ndarray]:
+    """Momentum-flux force of the pass's own discharge history on its force samples.
+
+    Returns
+    -------
+    dynamic_N, static_N : arrays on ``rec.time_s`` (vertical, downward positive) [N]
+    """
+    e = scenario.material.stream_restitution
+    t = rec.time_s
+    sel = rec.is_new & np.isfinite(rec.rim_t)
+    tc, uc, m = rec.rim_t[sel], -rec.rim_vz[sel], rec.masses_kg[sel]
+    uc = np.maximum(uc, 0.0)
+    s = rec.scan
+    h_s = np.interp(tc, s["time_s"], s["surface_m"])
+    drop = np.maximum(scenario.truck.body_depth_m - h_s, 0.0)
+    v = np.sqrt(uc ** 2 + 2 * GRAVITY_M_S2 * drop)
+    tau = (v - uc) / GRAVITY_M_S2
+    ta = tc + tau
+    edges = np.r_[t[0] - 0.5 * (t[1] - t[0]), 0.5 * (t[1:] + t[:-1]), t[-1] + 0.5 * (t[-1] - t[-2])]
+    width = np.diff(edges)
+    momentum, _ = np.histogram(ta, bins=edges, weights=(1 + e) * m * v)
+    mass_in, _ = np.histogram(ta, bins=edges, weights=m)
+    dyn = moving_average(momentum / width, _window(settings, t))
+    static = GRAVITY_M_S2 * (prior_mass_kg + np.cumsum(mass_in))
+    return dyn, static
+
+
+def pass_figures(rec: PassRecord, scenario, settings: DumpSettings,
+                 prior_mass_kg: float) -> PassFigures:
+    """First contact, peak, settle time, static load and the momentum-flux check of a pass."""
+    t = rec.time_s
+    total = -rec.force_N["body"][:, 2]
+    static = _static_series(rec, t)
+    w = _window(settings, t)
+    total_s = moving_average(total, w)
+    dyn_s = total_s - static
+    pre = (t <= rec.door_open_s) & (t > rec.door_open_s - 0.1)
+    base = float(np.mean(total[pre])) if pre.any() else 0.0
+    pass_weight = GRAVITY_M_S2 * rec.masses_kg[rec.is_new].sum()
+    rise = np.flatnonzero((t > rec.door_open_s) & (total_s - base > 0.02 * pass_weight))
+    first = float(t[rise[0]]) if rise.size else None
+    win = t > rec.door_open_s
+    i = int(np.argmax(np.where(win, dyn_s, -np.inf)))
+    j = int(np.argmax(np.where(win, total_s, -np.inf)))
+    tail = t >= t[-1] - 0.2
+    mf_dyn, mf_static = momentum_flux_from_discharge(rec, scenario, settings, prior_mass_kg)
+    in_body = rec.scan["arrived_kg"][-1]
+    return PassFigures(rec.index, rec.door_open_s, first, float(t[i]), float(dyn_s[i]),
+                       float(total_s[j]), float(np.max(np.where(win, total, -np.inf))),
+                       rec.done_s, rec.settled_s, float(np.mean(total[tail])),
+                       GRAVITY_M_S2 * in_body, float(np.max(mf_dyn)),
+                       float(np.max(moving_average(mf_dyn + mf_static, 1))),
+                       float(rec.masses_kg[rec.is_new].sum()))
+
+
+def force_history(records: list[PassRecord], scenario, settings: DumpSettings,
+                  fill_settle_s: float = 0.0) -> ForceHistory:
+    """One ForceHistory over all passes, the swing between them shown as a flat stretch.
+
+    Before pass 1 (the load settling in the dipper) and during each swing the body carries
+    the weight of what is already in it; those stretches are represented by their end
+    samples (nothing is integrated there).
+    """
+    ts, stat, dyn, infos = [], [], [], []
+    prior = 0.0
+    for k, rec in enumerate(records):
+        t = rec.time_s
+        load = rec.force_N["body"] * np.array([1.0, 1.0, -1.0])
+        s = np.zeros_like(load)
+        s[:, 2] = _static_series(rec, t)
+        if k == 0 and t[0] > 0:
+            ts.append(np.array([0.0]))
+            stat.append(np.zeros((1, 3)))
+            dyn.append(np.zeros((1, 3)))
+        elif k > 0:  # swing: flat at the settled load of the previous pass
+            prev_t = ts[-1][-1]
+            if t[0] > prev_t + 1e-6:
+                ts.append(np.array([0.5 * (prev_t + t[0])]))
+                stat.append(stat[-1][-1:].copy())
+                dyn.append(dyn[-1][-1:].copy())
+        keep = t > (ts[-1][-1] if ts else -np.inf)
+        ts.append(t[keep])
+        stat.append(s[keep])
+        dyn.append((load - s)[keep])
+        f = pass_figures(rec, scenario, settings, prior)
+        infos.append(PassInfo(rec.index, rec.door_open_s, f.shovel_done_s or rec.end_s, f.mass_kg,
+                              f.first_contact_s, f.peak_s, f.peak_dynamic_N, f.settled_s))
+        prior += f.mass_kg
+    torque = np.concatenate([r.torque_N_m for r in records])
+    return ForceHistory(np.concatenate(ts), np.concatenate(stat), np.concatenate(dyn), "dem",
+                        np.zeros(3), tuple(infos),
+                        meta={"fill_settle_s": fill_settle_s,
+                              "peak_window_s": settings.peak_window_s,
+                              "torque_about_floor_centre_N_m": torque,
+                              "sign": "z downward positive; x, y as exerted on the body"})

@@ -1,0 +1,435 @@
+"""The pass sequence: settle in the dipper, open the door, discharge, settle in the body.
+
+Each pass is one ``hislo.dem`` system: the truck body (fixed, parts floor/front/sides/
+tail), the dipper shell (fixed) and its door (prescribed rotation about the hinge), the
+material already in the body (its state at the end of the previous pass) and the pass's
+settled fill placed in the closed dipper. Time axis (thesis section 6.2): t = 0 when the
+first load starts to settle in the dipper; pass 1's local time 0 is the end of that
+settling; the door starts to open ``door_delay_s`` later; pass k+1's door opens
+``plan.swing_time_s`` after pass k's dipper is empty (the shovel swings back, loads and
+returns). That swing is not integrated step by step: the bed is at rest and its load is
+constant, which the time axis shows as a flat stretch.
+
+A fresh system per pass drops the tangential spring histories of the contacts in the bed
+(normal forces, which follow from the overlaps, are kept). The bed re-mobilises its
+friction within a few contact periods; the force change this causes before the new
+material arrives is measured (``PassRecord.bed_relaxation_N``) and reported.
+
+While a pass runs, a :class:`Scanner` reads the particle states every
+``analysis_interval_s``: where each particle is (dipper, falling, in the body), its rim
+crossing (time and velocity, the discharge history the momentum-flux comparison uses),
+its arrival on the body or pile (first scan at which its downward speed has fallen below
+half of the largest it reached after leaving the dipper), and how many particles are
+moving.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from hislo.dumping.geometry import (DipperGeometry, PartMesh, dipper_mesh, door_angle_rad,
+                                    truck_body_mesh)
+from hislo.dumping.settings import DumpSettings
+from hislo.dumping.setup import DipperFill, dem_materials, time_step_s
+from hislo.errors import SimulationError
+from hislo.scenario.models import GRAVITY_M_S2
+
+BODY = "truck"
+PARTS = ("floor", "front", "sides", "tail")
+
+
+@dataclass(frozen=True)
+class DumpGeometry:
+    """Body and dipper of one dumping height, with the numbers the analysis needs."""
+
+    body: PartMesh
+    dipper: DipperGeometry
+    dump_height_m: float
+    rim_z_m: float
+    open_tip_z_m: float
+    body_lo_xy_m: np.ndarray
+    body_hi_xy_m: np.ndarray
+    domain_min_m: tuple
+    domain_max_m: tuple
+    floor_under_dipper_m: float
+
+
+def build_geometry(scenario, settings: DumpSettings, fill: DipperFill | None = None,
+                   body: PartMesh | None = None) -> DumpGeometry:
+    """Body mesh (catalogue or user's), and the dipper at the plan's dumping height H_t."""
+    tr, sh = scenario.truck, scenario.shovel
+    body = body if body is not None else truck_body_mesh(tr)
+    length = tr.body_inside_length_m
+    x_d = length / 2 - settings.dipper_x_from_front_fraction * length
+    r_hi = settings.scaled_radii_m(scenario.material)[1]
+    wall = sh.dipper_height_m
+    if fill is not None:
+        wall = max(wall, fill.surface_height_m + 2 * r_hi + 0.2)
+    y_d = settings.dipper_y_m
+    if y_d is None:
+        gs = settings.geometry_scale
+        y_d = (0.15 - 0.5) * sh.dipper_length_m * gs + sh.door_length_m * gs * math.cos(
+            min(sh.door_open_angle_rad, math.pi / 2))
+    dip = dipper_mesh(sh, dump_height_m=scenario.dump_height_m, centre_xy_m=(x_d, y_d),
+                      wall_height_m=wall, plan_scale=settings.geometry_scale)
+    th1 = min(sh.door_open_angle_rad, math.pi / 2)
+    open_tip = scenario.dump_height_m - sh.door_length_m * settings.geometry_scale * (
+        math.sin(th1) - math.sin(sh.door_closed_angle_rad))
+    lo, hi = body.bounds_m()
+    dlo, dhi = dip.shell.bounds_m()
+    half_w = tr.body_inside_width_m / 2
+    dom_lo = (min(lo[0], dlo[0]) - 0.5, min(lo[1], dlo[1] - sh.door_length_m) - 0.5, -0.5)
+    dom_hi = (max(hi[0], dhi[0]) + 0.5, max(hi[1], dhi[1]) + 0.5, dhi[2] + 1.0)
+    return DumpGeometry(body, dip, scenario.dump_height_m, tr.body_depth_m, open_tip,
+                        np.array([-length / 2, -half_w]), np.array([length / 2, half_w]),
+                        dom_lo, dom_hi, floor_under_m(body, x_d, y_d))
+
+
+class Scanner:
+    """Per-particle bookkeeping of a pass from periodic scans of the particle states."""
+
+    FIELDS = ("rim_t", "rim_vz", "exit_t", "arrive_t", "arrive_vz", "vmax_down")
+
+    def __init__(self, n: int, is_new: np.ndarray, geo: DumpGeometry, masses_kg: np.ndarray,
+                 radii_m: np.ndarray, settings: DumpSettings, t_offset_s: float):
+        self.geo, self.settings, self.t0 = geo, settings, t_offset_s
+        self.m, self.r, self.is_new = masses_kg, radii_m, is_new
+        self.prev_z: np.ndarray | None = None
+        self.prev_t = 0.0
+        self.rim_t = np.full(n, np.nan)
+        self.rim_vz = np.full(n, np.nan)
+        self.exit_t = np.where(is_new, np.nan, -np.inf)
+        self.arrive_t = np.where(is_new, np.nan, -np.inf)
+        self.arrive_vz = np.full(n, np.nan)
+        self.vmax_down = np.zeros(n)
+        self.rows: list[tuple] = []
+
+    def in_body_plan(self, p) -> np.ndarray:
+        lo, hi = self.geo.body_lo_xy_m, self.geo.body_hi_xy_m
+        return (p[:, 0] > lo[0]) & (p[:, 0] < hi[0]) & (p[:, 1] > lo[1]) & (p[:, 1] < hi[1])
+
+    def scan(self, t_local: float, p: np.ndarray, v: np.ndarray) -> None:
+        """Update crossings, arrivals and the time series from one state."""
+        t = t_local + self.t0
+        z, vz = p[:, 2], v[:, 2]
+        plan = self.in_body_plan(p)
+        if self.prev_z is not None:
+            frac = lambda lvl: np.clip((self.prev_z - lvl) / np.maximum(self.prev_z - z, 1e-12), 0, 1)
+            dt = t - self.prev_t
+            for lvl, t_arr, v_arr in ((self.geo.rim_z_m, self.rim_t, self.rim_vz),
+                                      (self.geo.open_tip_z_m, self.exit_t, None)):
+                cross = np.isnan(t_arr) & (self.prev_z > lvl) & (z <= lvl) & plan
+                t_arr[cross] = self.prev_t + frac(lvl)[cross] * dt
+                if v_arr is not None:
+                    v_arr[cross] = vz[cross] + GRAVITY_M_S2 * (1 - frac(lvl)[cross]) * dt
+        below = z < self.geo.open_tip_z_m
+        falling = below & np.isnan(self.arrive_t)
+        self.vmax_down = np.where(falling, np.maximum(self.vmax_down, -vz), self.vmax_down)
+        arrive = falling & (self.vmax_down > 1.0) & (-vz < 0.5 * self.vmax_down)
+        self.arrive_t[arrive] = t
+        self.arrive_vz[arrive] = -self.vmax_down[arrive]
+        speed = np.linalg.norm(v, axis=1)
+        rest = speed < self.settings.settled_speed_m_s
+        arrived = ~np.isnan(self.arrive_t) & below & plan
+        in_dipper = self.is_new & np.isnan(self.exit_t) & ~below
+        surface = self._surface_m(p, arrived)
+        self.rows.append((t, float(self.m[arrived].sum()), float(self.m[arrived & rest].sum()),
+                          float(self.m[in_dipper].sum()), int((~rest).sum()), int(rest.sum()),
+                          surface))
+        self.prev_z, self.prev_t = z.copy(), t
+
+    def _surface_m(self, p, arrived) -> float:
+        """Pile surface under the dipper: 90th percentile of sphere tops there [m]."""
+        d = self.geo.dipper
+        lo, hi = d.inside_lo_m, d.inside_hi_m
+        sel = arrived & (p[:, 0] > lo[0]) & (p[:, 0] < hi[0]) & (p[:, 1] > lo[1]) & (p[:, 1] < hi[1])
+        base = self.geo.floor_under_dipper_m
+        if sel.sum() < 5:
+            return base
+        return max(base, float(np.percentile(p[sel, 2] + self.r[sel], 90)))
+
+    def series(self) -> dict[str, np.ndarray]:
+        cols = ("time_s", "arrived_kg", "at_rest_kg", "in_dipper_kg", "n_moving", "n_at_rest",
+                "surface_m")
+        arr = np.array(self.rows, float).reshape(-1, len(cols))
+        return {c: arr[:, i] for i, c in enumerate(cols)}
+
+    def state(self) -> dict[str, np.ndarray]:
+        out = {f: getattr(self, f) for f in self.FIELDS}
+        out["rows"] = np.array(self.rows, float)
+        out["prev"] = np.array([self.prev_t]) if self.prev_z is None else np.r_[self.prev_t, self.prev_z]
+        return out
+
+    def restore(self, st: dict) -> None:
+        for f in self.FIELDS:
+            setattr(self, f, np.array(st[f]))
+        self.rows = [tuple(r) for r in np.asarray(st["rows"])]
+        prev = np.asarray(st["prev"])
+        self.prev_t = float(prev[0])
+        self.prev_z = prev[1:].copy() if prev.size > 1 else None
+
+
+def floor_under_m(body: PartMesh, x_m: float, y_m: float) -> float:
+    """Height of the floor under (x, y): mean z of the 3 nearest floor vertices [m]."""
+    faces = body.parts.get("floor", np.arange(len(body.faces)))
+    v = body.vertices_m[np.unique(body.faces[faces])]
+    d = np.hypot(v[:, 0] - x_m, v[:, 1] - y_m)
+    return float(v[np.argsort(d)[:3], 2].mean())
+
+
+@dataclass
+class PassRecord:
+    """Everything kept of one pass (global times, engine sign: force ON the body)."""
+
+    index: int
+    t_offset_s: float
+    door_open_s: float
+    time_s: np.ndarray
+    force_N: dict[str, np.ndarray]
+    torque_N_m: np.ndarray
+    max_force_magnitude_N: np.ndarray
+    scan: dict[str, np.ndarray]
+    rim_t: np.ndarray
+    rim_vz: np.ndarray
+    exit_t: np.ndarray
+    arrive_t: np.ndarray
+    arrive_vz: np.ndarray
+    masses_kg: np.ndarray
+    is_new: np.ndarray
+    final_state: dict[str, np.ndarray]
+    settled_s: float | None
+    done_s: float | None
+    end_s: float
+    steps: int
+    wall_s: float
+    dt_s: float
+    bed_relaxation_N: float = 0.0
+    meta: dict = field(default_factory=dict)
+
+    def save(self, path: Path) -> None:
+        import io
+
+        from hislo.io import write_bytes_atomic
+
+        arrays = {"time_s": self.time_s, "torque_N_m": self.torque_N_m,
+                  "max_force_magnitude_N": self.max_force_magnitude_N,
+                  "rim_t": self.rim_t, "rim_vz": self.rim_vz, "exit_t": self.exit_t,
+                  "arrive_t": self.arrive_t, "arrive_vz": self.arrive_vz,
+                  "masses_kg": self.masses_kg, "is_new": self.is_new}
+        arrays.update({f"force__{k}": v for k, v in self.force_N.items()})
+        arrays.update({f"scan__{k}": v for k, v in self.scan.items()})
+        arrays.update({f"final__{k}": v for k, v in self.final_state.items()})
+        nan = lambda x: np.nan if x is None else x
+        arrays["scalars"] = np.array([self.index, self.t_offset_s, self.door_open_s,
+                                      nan(self.settled_s), nan(self.done_s), self.end_s,
+                                      self.steps, self.wall_s, self.dt_s, self.bed_relaxation_N])
+        buf = io.BytesIO()
+        np.savez(buf, **arrays)
+        write_bytes_atomic(path, buf.getvalue())
+
+    @classmethod
+    def load(cls, path: Path) -> "PassRecord":
+        with np.load(path) as z:
+            d = {k: z[k] for k in z.files}
+        s = d.pop("scalars")
+        pick = lambda pre: {k[len(pre):]: v for k, v in d.items() if k.startswith(pre)}
+        opt = lambda x: None if not np.isfinite(x) else float(x)
+        return cls(int(s[0]), float(s[1]), float(s[2]), d["time_s"], pick("force__"),
+                   d["torque_N_m"], d["max_force_magnitude_N"], pick("scan__"), d["rim_t"],
+                   d["rim_vz"], d["exit_t"], d["arrive_t"], d["arrive_vz"], d["masses_kg"],
+                   d["is_new"].astype(bool), pick("final__"), opt(s[3]), opt(s[4]), float(s[5]),
+                   int(s[6]), float(s[7]), float(s[8]), float(s[9]))
+
+
+ProgressHook = Callable[[dict], None]
+
+
+def _block_mean(a: np.ndarray, k: int) -> np.ndarray:
+    n = (len(a) // k) * k
+    if n == 0:
+        return a.copy()
+    return a[:n].reshape(-1, k, *a.shape[1:]).mean(axis=1)
+
+
+def _block_max(a: np.ndarray, k: int) -> np.ndarray:
+    n = (len(a) // k) * k
+    if n == 0:
+        return a.copy()
+    return a[:n].reshape(-1, k, *a.shape[1:]).max(axis=1)
+
+
+def build_pass_system(scenario, settings: DumpSettings, geo: DumpGeometry, fill: DipperFill,
+                      bed: dict | None, door_open_s: float):
+    """A configured and initialised DemSystem for one pass, and its particle bookkeeping."""
+    from hislo.dem import DemSettings, DemSystem, Fixed, Rotation
+
+    mat, sh = scenario.material, scenario.shovel
+    dt = time_step_s(mat, settings)
+    sim = DemSystem(DemSettings(
+        dt_s=dt, gravity_m_s2=(0.0, 0.0, -GRAVITY_M_S2), contact_model="linear",
+        skin_m=settings.skin_fraction * settings.scaled_radii_m(mat)[0], domain_min_m=geo.domain_min_m,
+        domain_max_m=geo.domain_max_m, record_every=1, n_threads=settings.n_threads,
+        backend=settings.backend, verbose=False, rolling=settings.rolling_friction > 0))
+    rock, steel = dem_materials(mat, settings.rolling_friction)
+    sim.add_material(rock)
+    sim.add_material(steel)
+    new_p = fill.positions_m + geo.dipper.door_tip_closed_m
+    if bed is not None:
+        sim.add_particles(np.vstack([bed["positions_m"], new_p]),
+                          np.concatenate([bed["radii_m"], fill.radii_m]), material="rock",
+                          velocities_m_s=np.vstack([bed["velocities_m_s"], np.zeros_like(new_p)]),
+                          angular_velocities_rad_s=np.vstack(
+                              [bed["angular_velocities_rad_s"], np.zeros_like(new_p)]))
+        is_new = np.r_[np.zeros(len(bed["radii_m"]), bool), np.ones(fill.n, bool)]
+    else:
+        sim.add_particles(new_p, fill.radii_m, material="rock")
+        is_new = np.ones(fill.n, bool)
+    body = geo.body
+    sim.add_mesh(BODY, body.vertices_m, body.faces, material="steel",
+                 parts={k: v for k, v in body.parts.items()}, motion=Fixed(),
+                 torque_reference_m=(0.0, 0.0, 0.0))
+    sim.add_mesh("dipper", geo.dipper.shell.vertices_m, geo.dipper.shell.faces,
+                 material="steel", motion=Fixed())
+    t_tab = np.linspace(0.0, settings.pass_max_s + door_open_s + 1.0, 2001)
+    ang = door_angle_rad(sh, t_tab - door_open_s, law=settings.door_law) - sh.door_closed_angle_rad
+    sim.add_mesh("door", geo.dipper.door.vertices_m, geo.dipper.door.faces, material="steel",
+                 motion=Rotation(axis=tuple(geo.dipper.hinge_axis),
+                                 point_m=tuple(geo.dipper.hinge_point_m), angle_table=(t_tab, ang)))
+    sim.initialise()
+    return sim, is_new
+
+
+def run_pass(scenario, settings: DumpSettings, geo: DumpGeometry, fill: DipperFill,
+             bed: dict | None, index: int, t_offset_s: float, work_dir: Path | None = None,
+             progress: ProgressHook | None = None) -> PassRecord:
+    """Simulate one pass from the settled fill to the load at rest in the body.
+
+    Stops when the dipper is empty and the settled condition of ``settings`` has held for
+    ``settled_hold_s``, or at ``pass_max_s`` after the door opened. Checkpoints every
+    ``checkpoint_interval_s`` in ``work_dir`` (``pass{k}.ckpt.npz`` + scanner state) and
+    resumes from them.
+    """
+    from hislo.dem import DemSystem
+
+    door_open = settings.door_delay_s + (settings.bed_relax_s if bed is not None else 0.0)
+    ckpt = scan_ckpt = None
+    if work_dir is not None:
+        ckpt = work_dir / f"pass{index}.ckpt.npz"
+        scan_ckpt = work_dir / f"pass{index}.scan.npz"
+    resumed = ckpt is not None and ckpt.is_file() and scan_ckpt.is_file()
+    if resumed:
+        sim = DemSystem.load_checkpoint(ckpt)
+        with np.load(scan_ckpt) as z:
+            st = {k: z[k] for k in z.files}
+        is_new = st.pop("is_new").astype(bool)
+    else:
+        sim, is_new = build_pass_system(scenario, settings, geo, fill, bed, door_open)
+    masses = np.asarray(sim.masses_kg)
+    scanner = Scanner(len(masses), is_new, geo, masses, np.asarray(sim.radii_m), settings, t_offset_s)
+    if resumed:
+        scanner.restore(st)
+    dt = sim.settings.dt_s if hasattr(sim, "settings") else time_step_s(scenario.material, settings)
+    weight_total = GRAVITY_M_S2 * masses.sum()
+    scan_every = max(1, int(round(settings.analysis_interval_s / dt)))
+    ck_every = max(1, int(round(settings.checkpoint_interval_s / settings.analysis_interval_s)))
+    t_end = door_open + settings.pass_max_s
+    state = {"hold_from": None, "settled": None, "done": None, "count": 0, "t_wall": _time.time()}
+    if resumed and "ctl" in st:
+        c = st["ctl"]
+        state.update(hold_from=None if not np.isfinite(c[0]) else float(c[0]),
+                     settled=None if not np.isfinite(c[1]) else float(c[1]),
+                     done=None if not np.isfinite(c[2]) else float(c[2]))
+
+    def on_scan(s) -> bool:
+        p, v = np.asarray(s.positions_m), np.asarray(s.velocities_m_s)
+        scanner.scan(s.time_s, p, v)
+        row = scanner.rows[-1]
+        t_glob = row[0]
+        if state["done"] is None and row[3] <= 1e-9 and s.time_s > door_open:
+            state["done"] = t_glob
+        fz = -float(s.current_wall_forces_N()[BODY][2])
+        calm = row[5] >= settings.settled_fraction * len(masses)
+        w_body = GRAVITY_M_S2 * row[1]
+        near = abs(fz - w_body) <= settings.settled_force_tolerance * max(weight_total, 1.0)
+        ok = state["done"] is not None and calm and near and row[1] > 0.98 * masses.sum()
+        if ok:
+            state["hold_from"] = state["hold_from"] or t_glob
+            if t_glob - state["hold_from"] >= settings.settled_hold_s:
+                state["settled"] = state["hold_from"]
+        else:
+            state["hold_from"] = None
+        state["count"] += 1
+        if ckpt is not None and state["count"] % ck_every == 0:
+            _save_checkpoint(s, ckpt, scan_ckpt, scanner, is_new, state)
+        if progress is not None:
+            progress({"pass": index, "t_s": t_glob, "t_local_s": s.time_s, "t_end_local_s": t_end,
+                      "n_moving": row[4], "n_at_rest": row[5], "in_dipper_kg": row[3],
+                      "in_body_kg": row[1], "force_kN": fz / 1e3})
+        return state["settled"] is None
+
+    t0_wall = _time.time()
+    if sim.time_s < t_end and state["settled"] is None:
+        if not resumed:
+            on_scan(sim)
+        sim.advance(duration_s=t_end - sim.time_s, callback=on_scan, callback_every=scan_every)
+    wall = _time.time() - t0_wall
+    rec = _collect(sim, scanner, index, t_offset_s, door_open, state, masses, is_new,
+                   settings, dt, wall)
+    return rec
+
+
+def _save_checkpoint(sim, ckpt: Path, scan_ckpt: Path, scanner: Scanner, is_new, state) -> None:
+    import io
+
+    from hislo.io import write_bytes_atomic
+
+    try:
+        sim.save_checkpoint(ckpt)
+    except (ImportError, NotImplementedError):  # engine without checkpoints: run on
+        return
+    st = scanner.state()
+    nan = lambda x: np.nan if x is None else x
+    st["ctl"] = np.array([nan(state["hold_from"]), nan(state["settled"]), nan(state["done"])])
+    st["is_new"] = is_new
+    buf = io.BytesIO()
+    np.savez(buf, **st)
+    write_bytes_atomic(scan_ckpt, buf.getvalue())
+
+
+def _collect(sim, scanner: Scanner, index, t_offset, door_open, state, masses, is_new,
+             settings: DumpSettings, dt, wall) -> PassRecord:
+    k = max(1, int(round(settings.record_interval_s / dt)))
+    rec = sim.tracker(BODY)
+    t = _block_mean(np.asarray(rec.time_s), k) + t_offset
+    forces = {"body": _block_mean(np.asarray(rec.force_N), k)}
+    for part in PARTS:
+        if f"{BODY}/{part}" in sim.tracker_names():
+            forces[part] = _block_mean(np.asarray(sim.tracker(BODY, part=part).force_N), k)
+    torque = _block_mean(np.asarray(rec.torque_N_m), k)
+    fmax = _block_max(np.asarray(rec.max_force_magnitude_N), k)
+    final = {"positions_m": np.asarray(sim.positions_m), "velocities_m_s": np.asarray(sim.velocities_m_s),
+             "angular_velocities_rad_s": np.asarray(sim.angular_velocities_rad_s),
+             "radii_m": np.asarray(sim.radii_m)}
+    lost = ~scanner.in_body_plan(final["positions_m"]) | (final["positions_m"][:, 2] > scanner.geo.open_tip_z_m)
+    if state["settled"] is not None and lost.any():
+        i = int(np.flatnonzero(lost)[0])
+        raise SimulationError(
+            f"pass {index}: {int(lost.sum())} particle(s) ended outside the truck body, e.g. "
+            f"particle {i} at {final['positions_m'][i].round(3).tolist()} m: the load spilled; "
+            "move the dipper over the body (dipper_x_from_front_fraction) or lower the pass")
+    relax = 0.0
+    sel = ((t - t_offset) < door_open) & ((t - t_offset) > 0.01)
+    if sel.sum() > 20 and index > 1:  # largest departure from the load at the door opening
+        fz = -forces["body"][sel, 2]
+        relax = float(np.max(np.abs(fz - fz[-20:].mean())))
+    return PassRecord(index, t_offset, door_open + t_offset, t, forces, torque, fmax,
+                      scanner.series(), scanner.rim_t, scanner.rim_vz, scanner.exit_t,
+                      scanner.arrive_t, scanner.arrive_vz, masses, is_new, final,
+                      state["settled"], state["done"], float(sim.time_s) + t_offset,
+                      int(sim.step), wall, dt, relax)

@@ -1,0 +1,307 @@
+"""Run a dumping scenario end to end: fill, passes, analysis, files; resumable.
+
+Output directory layout (``out_dir``)::
+
+    force_history.csv     time_s, static/dynamic/total x,y,z [N], per-part z loads [N]
+    passes.csv            per pass: first contact, peak, settle times [s], forces [kN]
+    discharge.csv         per particle: pass, mass, rim crossing, arrival (times, speeds)
+    summary.json          fill porosity, particle counts, time step, wall-clock, inputs
+    force_history.png     the load on the body against time (like thesis Figs. 6.11-6.17)
+    views/*.png           side views at the key instants; vtk/*.vtu ParaView snapshots
+    work/                 fill cache, checkpoints and finished passes (resume from here)
+"""
+
+from __future__ import annotations
+
+import time as _time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from hislo.dumping.analysis import PassFigures, force_history, pass_figures
+from hislo.dumping.geometry import PartMesh, plot_side_view
+from hislo.dumping.passes import PARTS, DumpGeometry, PassRecord, build_geometry, run_pass
+from hislo.dumping.settings import DumpSettings
+from hislo.dumping.setup import (DipperFill, check_scaling, settle_fill_in_dipper,
+                                 time_step_s)
+from hislo.provenance import Provenance, input_hash
+from hislo.signals import ForceHistory
+
+
+@dataclass
+class DumpResult:
+    """Outcome of :func:`run_dumping`."""
+
+    history: ForceHistory
+    figures: list[PassFigures]
+    records: list[PassRecord]
+    fill: DipperFill
+    geometry: DumpGeometry
+    wall_s: float
+    out_dir: Path | None
+    files: list[Path]
+
+
+def fill_cache_key(scenario, settings: DumpSettings) -> str:
+    """Hash of everything the settled fill depends on (not the dumping height)."""
+    fields = ("dt_s", "dt_fraction_of_contact_period", "seed", "mass_scale", "radius_scale",
+              "geometry_scale", "fill_porosity", "fill_settle_max_s", "fill_local_damping",
+              "backend")
+    return input_hash({"shovel": scenario.shovel.model_dump(mode="json"),
+                       "material": scenario.material.model_dump(mode="json"),
+                       "settings": {k: getattr(settings, k) for k in fields}})
+
+
+def get_fill(scenario, settings: DumpSettings, cache_dir: Path | None, console=None) -> DipperFill:
+    """The settled fill, from ``cache_dir`` when already computed for these inputs."""
+    path = None
+    if cache_dir is not None:
+        path = Path(cache_dir) / f"fill_{fill_cache_key(scenario, settings)}.npz"
+        if path.is_file():
+            return DipperFill.load(path)
+    hook = None
+    if console is not None:
+        hook = lambda t, tmax, ke: console.log(
+            f"settling the load in the closed dipper: {t:.1f} s simulated, kinetic energy "
+            f"{ke / 1e3:.2f} kJ") if abs(t - round(t)) < 1e-6 else None
+    fill = settle_fill_in_dipper(scenario, settings, progress=hook)
+    if path is not None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fill.save(path)
+    return fill
+
+
+class LiveProgress:
+    """Rich progress line: simulated time, particles falling / at rest, load, ETA."""
+
+    def __init__(self, enabled: bool, n_passes: int, pass_max_s: float):
+        self.enabled = enabled
+        self.n_passes = n_passes
+        self.t_wall0 = _time.time()
+        self.sim_done = 0.0
+        self.budget = n_passes * pass_max_s
+        self.prog = None
+        if enabled:
+            from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+            self.prog = Progress(TextColumn("{task.description}"), BarColumn(),
+                                 TimeElapsedColumn(), TextColumn("{task.fields[eta]}"),
+                                 transient=False)
+            self.task = self.prog.add_task("starting", total=self.budget, eta="")
+            self.prog.start()
+
+    def __call__(self, info: dict) -> None:
+        if not self.prog:
+            return
+        done = (info["pass"] - 1) * (self.budget / self.n_passes) + info["t_local_s"]
+        rate = max(_time.time() - self.t_wall0, 1e-9) / max(done, 1e-9)
+        left = (self.budget - done) * rate
+        desc = (f"pass {info['pass']}/{self.n_passes}: t = {info['t_s']:6.2f} s | in dipper "
+                f"{info['in_dipper_kg'] / 1e3:6.1f} t | moving {info['n_moving']:5d} at rest "
+                f"{info['n_at_rest']:5d} | load on body {info['force_kN']:7.0f} kN")
+        self.prog.update(self.task, completed=done, description=desc,
+                         eta=f"ETA <= {left / 60:.1f} min (stops when settled)")
+
+    def close(self) -> None:
+        if self.prog:
+            self.prog.stop()
+
+
+def run_dumping(scenario, settings: DumpSettings | None = None, out_dir: str | Path | None = None,
+                *, progress: bool = False, body: PartMesh | None = None,
+                fill_cache_dir: str | Path | None = None, write_files: bool = True) -> DumpResult:
+    """Simulate every pass of ``scenario.plan`` into the truck body with ``hislo.dem``.
+
+    Parameters
+    ----------
+    scenario : hislo.scenario.Scenario
+    settings : DumpSettings, optional
+    out_dir : path, optional
+        Where results, checkpoints and pictures go; a rerun with the same ``out_dir``
+        resumes (finished passes are reloaded, an interrupted one continues from its
+        last checkpoint).
+    progress : bool
+        Show the rich progress line.
+    body : PartMesh, optional
+        The user's own body mesh (:func:`hislo.dumping.geometry.load_user_mesh`).
+    fill_cache_dir : path, optional
+        Where the settled dipper fill is cached (default ``out_dir/work``).
+    """
+    settings = settings or DumpSettings()
+    check_scaling(scenario, settings)
+    out = Path(out_dir) if out_dir is not None else None
+    work = out / "work" if out is not None else None
+    if work is not None:
+        work.mkdir(parents=True, exist_ok=True)
+    cache = Path(fill_cache_dir) if fill_cache_dir is not None else work
+    t_wall = _time.time()
+    fill = get_fill(scenario, settings, cache)
+    geo = build_geometry(scenario, settings, fill, body)
+    live = LiveProgress(progress, scenario.plan.passes, settings.pass_max_s + settings.door_delay_s)
+    records: list[PassRecord] = []
+    bed = None
+    t_offset = fill.settle_time_s
+    try:
+        for k in range(1, scenario.plan.passes + 1):
+            done_path = work / f"pass{k}.done.npz" if work is not None else None
+            if done_path is not None and done_path.is_file():
+                rec = PassRecord.load(done_path)
+            else:
+                rec = run_pass(scenario, settings, geo, fill, bed, k, t_offset, work, live)
+                if done_path is not None:
+                    rec.save(done_path)
+            records.append(rec)
+            bed = rec.final_state
+            done = rec.done_s if rec.done_s is not None else rec.end_s
+            t_offset = max(done + scenario.plan.swing_time_s - settings.door_delay_s, rec.end_s)
+    finally:
+        live.close()
+    hist = force_history(records, scenario, settings, fill.settle_time_s)
+    prov = Provenance(model="dem", backend=settings.backend, seed=settings.seed,
+                      inputs_hash=input_hash({"scenario": scenario.model_dump(mode="json"),
+                                              "settings": settings.model_dump(mode="json")}))
+    hist = ForceHistory(hist.time_s, hist.static_N, hist.dynamic_N, "dem", hist.point_m,
+                        hist.passes, prov, hist.meta)
+    figs, prior = [], 0.0
+    for rec in records:
+        figs.append(pass_figures(rec, scenario, settings, prior))
+        prior += figs[-1].mass_kg
+    res = DumpResult(hist, figs, records, fill, geo, _time.time() - t_wall, out, [])
+    if out is not None and write_files:
+        res.files = write_outputs(res, scenario, settings)
+    return res
+
+
+def write_outputs(res: DumpResult, scenario, settings: DumpSettings) -> list[Path]:
+    """Write the CSV/JSON/PNG outputs of a run into ``res.out_dir``."""
+    from hislo.io import write_csv_atomic, write_json_atomic
+
+    out = res.out_dir
+    files = []
+    cols = res.history.to_columns()
+    t = res.history.time_s
+    for part in PARTS:
+        series = np.concatenate([np.interp(t, r.time_s, -r.force_N[part][:, 2])
+                                 if part in r.force_N else np.zeros(0) for r in res.records])
+        if series.size:
+            z = np.concatenate([-r.force_N[part][:, 2] for r in res.records if part in r.force_N])
+            tt = np.concatenate([r.time_s for r in res.records if part in r.force_N])
+            cols[f"{part}_z_N"] = np.interp(t, tt, z)
+    files.append(write_csv_atomic(out / "force_history.csv", cols, digits=6))
+    files.append(write_csv_atomic(out / "passes.csv", passes_table(res.figures), digits=6))
+    files.append(write_csv_atomic(out / "discharge.csv", discharge_table(res.records), digits=6))
+    files.append(write_json_atomic(out / "summary.json", summary(res, scenario, settings)))
+    files.append(plot_force_history(out / "force_history.png", res, scenario))
+    if settings.write_pngs:
+        files += key_views(res, scenario, out / "views")
+    return files
+
+
+def passes_table(figs: list[PassFigures]) -> dict[str, list]:
+    """Per-pass results as columns (times in s, forces in kN)."""
+    kn = lambda v: None if v is None else v / 1e3
+    return {
+        "pass": [f.index for f in figs],
+        "mass_kg": [f.mass_kg for f in figs],
+        "door_open_s": [f.door_open_s for f in figs],
+        "first_contact_s": [f.first_contact_s for f in figs],
+        "peak_s": [f.peak_s for f in figs],
+        "shovel_done_s": [f.shovel_done_s for f in figs],
+        "settled_s": [f.settled_s for f in figs],
+        "peak_dynamic_kN": [kn(f.peak_dynamic_N) for f in figs],
+        "peak_total_kN": [kn(f.peak_total_N) for f in figs],
+        "raw_peak_total_kN": [kn(f.raw_peak_total_N) for f in figs],
+        "static_after_kN": [kn(f.static_after_N) for f in figs],
+        "weight_in_body_kN": [kn(f.weight_in_body_N) for f in figs],
+        "mf_discharge_peak_dynamic_kN": [kn(f.mf_peak_dynamic_N) for f in figs],
+        "mf_discharge_peak_total_kN": [kn(f.mf_peak_total_N) for f in figs],
+    }
+
+
+def discharge_table(records: list[PassRecord]) -> dict[str, np.ndarray]:
+    """Per new particle of each pass: rim crossing and arrival (times s, speeds m/s)."""
+    rows = {"pass": [], "mass_kg": [], "dipper_exit_s": [], "rim_crossing_s": [],
+            "rim_vertical_speed_m_s": [], "arrival_s": [], "arrival_speed_m_s": []}
+    for r in records:
+        sel = r.is_new
+        n = int(sel.sum())
+        rows["pass"].append(np.full(n, r.index))
+        rows["mass_kg"].append(r.masses_kg[sel])
+        rows["dipper_exit_s"].append(r.exit_t[sel])
+        rows["rim_crossing_s"].append(r.rim_t[sel])
+        rows["rim_vertical_speed_m_s"].append(-r.rim_vz[sel])
+        rows["arrival_s"].append(r.arrive_t[sel])
+        rows["arrival_speed_m_s"].append(-r.arrive_vz[sel])
+    return {k: np.concatenate(v) for k, v in rows.items()}
+
+
+def summary(res: DumpResult, scenario, settings: DumpSettings) -> dict:
+    """Facts of the run a reader needs (SI, names carry units)."""
+    return {
+        "scenario": scenario.name, "dump_height_m": scenario.dump_height_m,
+        "pass_mass_kg": res.fill.mass_kg, "particles_per_pass": res.fill.n,
+        "fill_porosity_achieved": res.fill.porosity,
+        "fill_porosity_thesis": "0.32-0.33 (Table 5.2)",
+        "fill_surface_above_door_m": res.fill.surface_height_m,
+        "fill_settle_time_s": res.fill.settle_time_s,
+        "dipper_wall_height_m": float(res.geometry.dipper.inside_hi_m[2]
+                                      - res.geometry.dipper.hinge_point_m[2]),
+        "dt_s": time_step_s(scenario.material, settings),
+        "steps": [r.steps for r in res.records],
+        "pass_wall_clock_s": [r.wall_s for r in res.records],
+        "total_wall_clock_s": res.wall_s,
+        "bed_relaxation_at_pass_start_N": [r.bed_relaxation_N for r in res.records],
+        "settings": settings.model_dump(mode="json"),
+        "provenance": res.history.provenance.as_dict() if res.history.provenance else None,
+    }
+
+
+def plot_force_history(path: Path, res: DumpResult, scenario, mf=None) -> Path:
+    """The vertical load on the body against time, static part dashed (Figs. 6.11-6.17)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    h = res.history
+    fig, ax = plt.subplots(figsize=(10, 4.5))
+    ax.plot(h.time_s, h.vertical_total_N / 1e3, lw=0.6, label="DEM total (1 ms means)")
+    ax.plot(h.time_s, h.static_N[:, 2] / 1e3, "--", lw=1.0, label="static: weight of material arrived")
+    for f in res.figures:
+        ax.plot([f.peak_s], [f.peak_total_N / 1e3], "v", color="tab:red")
+        ax.annotate(f"pass {f.index}: dyn. peak {f.peak_dynamic_N / 1e3:.0f} kN",
+                    (f.peak_s, f.peak_total_N / 1e3), textcoords="offset points", xytext=(5, 5),
+                    fontsize=8)
+    ax.set_xlabel("time [s] (swing between passes not integrated)")
+    ax.set_ylabel("vertical load on truck body [kN]")
+    ax.set_title(f"DEM impact profile, H_t = {scenario.dump_height_m:.2f} m")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp.png")
+    fig.savefig(tmp, dpi=110)
+    plt.close(fig)
+    tmp.replace(path)
+    return path
+
+
+def key_views(res: DumpResult, scenario, folder: Path) -> list[Path]:
+    """Side views at the end of each pass (final particle positions)."""
+    out = []
+    for r in res.records:
+        fs = r.final_state
+        out.append(plot_side_view(folder / f"pass{r.index}_settled.png", res.geometry.body,
+                                  res.geometry.dipper, door_rotation_rad=
+                                  scenario.shovel.door_open_angle_rad - scenario.shovel.door_closed_angle_rad,
+                                  positions_m=fs["positions_m"], radii_m=fs["radii_m"],
+                                  dump_height_m=scenario.dump_height_m,
+                                  title=f"pass {r.index} at rest, t = {r.end_s:.2f} s"))
+    p0 = res.fill.positions_m + res.geometry.dipper.door_tip_closed_m
+    out.append(plot_side_view(folder / "pass1_start.png", res.geometry.body, res.geometry.dipper,
+                              positions_m=p0, radii_m=res.fill.radii_m,
+                              dump_height_m=scenario.dump_height_m,
+                              title=f"load settled in the closed dipper (porosity "
+                                    f"{res.fill.porosity:.3f})"))
+    return out
