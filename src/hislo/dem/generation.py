@@ -13,6 +13,7 @@ import math
 import numpy as np
 from numba import njit
 
+from hislo.dem.backends._contact import closest_point_triangle
 from hislo.errors import InputError
 
 
@@ -158,6 +159,39 @@ def fill_box(lo_m, hi_m, target_mass_kg: float, density_kg_m3: float, *,
     return pos, radii
 
 
+@njit(cache=True)
+def _winding_and_distance(points, verts, faces):
+    """Generalised winding number (1 inside, 0 outside a closed mesh; Van Oosterom &
+    Strackee 1983 solid angles) and distance [m] to the surface of each point."""
+    n = points.shape[0]
+    wind = np.zeros(n)
+    dist = np.full(n, np.inf)
+    for i in range(n):
+        p = points[i]
+        acc = 0.0
+        for t in range(faces.shape[0]):
+            a = verts[faces[t, 0]] - p
+            b = verts[faces[t, 1]] - p
+            c = verts[faces[t, 2]] - p
+            la = math.sqrt(a @ a)
+            lb = math.sqrt(b @ b)
+            lc = math.sqrt(c @ c)
+            det = (a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
+                   + a[2] * (b[0] * c[1] - b[1] * c[0]))
+            den = la * lb * lc + (a @ b) * lc + (a @ c) * lb + (b @ c) * la
+            acc += 2.0 * math.atan2(det, den)
+            A = verts[faces[t, 0]]
+            B = verts[faces[t, 1]]
+            C = verts[faces[t, 2]]
+            qx, qy, qz, _ = closest_point_triangle(p[0], p[1], p[2], A[0], A[1], A[2], B[0],
+                                                   B[1], B[2], C[0], C[1], C[2])
+            d = math.sqrt((p[0] - qx) ** 2 + (p[1] - qy) ** 2 + (p[2] - qz) ** 2)
+            if d < dist[i]:
+                dist[i] = d
+        wind[i] = acc / (4.0 * math.pi)
+    return wind, dist
+
+
 def fill_mesh(mesh, target_mass_kg: float, density_kg_m3: float, *, radius_range_m=None,
               radius_sampler=None, seed: int = 0, max_attempts: int = 2000):
     """Non-overlapping spheres inside a closed (watertight) mesh, mass ``target_mass_kg``.
@@ -175,8 +209,8 @@ def fill_mesh(mesh, target_mass_kg: float, density_kg_m3: float, *, radius_range
         raise InputError("mesh", "not watertight", "a closed mesh (fill_mesh needs an inside)")
     rng = np.random.default_rng(seed)
     radii = sample_radii(rng, target_mass_kg, density_kg_m3, radius_range_m, radius_sampler)
-    vol = float(tm.volume)
-    box = tm.bounds
+    vol = abs(float(tm.volume))
+    box = np.asarray(tm.bounds, float)
     ratio = float(np.prod(box[1] - box[0])) / max(vol, 1e-30)
     # a loose fill of the box with enough spheres for the mesh's share of it
     reps = max(1, int(math.ceil(ratio * 1.6)))
@@ -185,7 +219,9 @@ def fill_mesh(mesh, target_mass_kg: float, density_kg_m3: float, *, radius_range
     u = rng.random(3 * max_attempts * many.size // 4 + 30000)
     pos, placed = _rsa(many, box[0], box[1], u, max_attempts)
     pos, rad = pos[:placed], many[:placed]
-    inside = trimesh.proximity.signed_distance(tm, pos) >= rad
+    wind, dist = _winding_and_distance(pos, np.asarray(tm.vertices, float),
+                                       np.asarray(tm.faces, np.int64))
+    inside = (np.abs(wind) > 0.5) & (dist >= rad)
     pos, rad = pos[inside], rad[inside]
     m = density_kg_m3 * 4.0 / 3.0 * np.pi * rad ** 3
     k = int(np.searchsorted(np.cumsum(m), target_mass_kg)) + 1
