@@ -497,11 +497,14 @@ def run_tables(case: CaseResult, comparison: dict, opt) -> dict[str, list[dict]]
                  "a8_m_s2": ex.daily.a8_axes_m_s2[i], "vdv8_m_s1_75": ex.daily.vdv8_axes_m_s1_75[i]}
                 for i, (axis, r) in enumerate(ex.loading.axes.items())]
     sh = case.scenario.shift
+    part = ex.daily.period_a8_m_s2
     periods = [{"period": "loading", "duration_s": ex.loading_s,
-                **{f"a_w_{a}_m_s2": r.a_w_m_s2 for a, r in ex.loading.axes.items()}},
+                **{f"a_w_{a}_m_s2": r.a_w_m_s2 for a, r in ex.loading.axes.items()},
+                "partial_a8_m_s2": part.get("loading", 0.0)},
                {"period": "hauling and queuing", "duration_s": ex.haul_s,
                 "a_w_x_m_s2": sh.haul_a_w_x_m_s2, "a_w_y_m_s2": sh.haul_a_w_y_m_s2,
-                "a_w_z_m_s2": sh.haul_a_w_z_m_s2}]
+                "a_w_z_m_s2": sh.haul_a_w_z_m_s2,
+                "partial_a8_m_s2": part.get("hauling and queuing", 0.0)}]
     return {"passes": passes, "impact_models": models, "response": response,
             "exposure": exposure, "periods": periods, "plans": _plans_table(case, opt)}
 

@@ -77,6 +77,7 @@ def test_hislo_run_report_in_browser(tmp_path):
     from hislo.cli import main
 
     out = tmp_path / "run"
-    main(["run", "--out", str(out), "--impact", "momentum-flux"])
+    main(["run", "--out", str(out), "--impact", "momentum-flux", "--n-heights", "2",
+          "--sub-passes", "0,1"])
     summary = json.loads((out / "summary.json").read_text())
     _check_page(out / "report.html", tmp_path, summary)

@@ -45,6 +45,9 @@ def run_cmd(
     cycle_budget_s: float = typer.Option(None, "--cycle-budget-s",
                                          help="Longest shovel cycle allowed, s "
                                               "(default: 10 % over the scenario's plan)."),
+    n_heights: int = typer.Option(6, "--n-heights", help="Dumping heights searched, from the "
+                                  "safe minimum to the scenario's (plus the thesis's 4.90 m)."),
+    sub_passes: str = typer.Option("0,1,2,3", "--sub-passes", help="Sub-passes M searched."),
     optimise_impact: str = typer.Option(None, "--optimise-impact",
                                         help="Impact model of the loading-plan search "
                                              "(default: --impact; momentum-flux for dem)."),
@@ -64,8 +67,19 @@ def run_cmd(
     settings = RunSettings(impact_model=impact, sample_rate_hz=sample_rate_hz)
     summary = main_job(sc, settings, out, objective=objective, cycle_budget_s=cycle_budget_s,
                        executor=_executor_name(executor, scheduler), workers=workers,
-                       scheduler=scheduler, console=console, optimise_model=optimise_impact)
+                       scheduler=scheduler, console=console, optimise_model=optimise_impact,
+                       optimise_options={"n_heights": n_heights,
+                                         "sub_passes": _ints("--sub-passes", sub_passes)})
     _print_run_summary(console, summary, out)
+
+
+def _ints(option: str, text: str) -> list[int]:
+    from hislo.errors import InputError
+
+    try:
+        return [int(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise InputError(option, text, "whole numbers separated by commas, e.g. 0,1,2") from None
 
 
 def _print_run_summary(console, s: dict, out: Path) -> None:
@@ -185,7 +199,7 @@ def optimise_cmd(
     floats = (lambda s: [float(x) for x in s.split(",") if x.strip()]) 
     res = optimise_plan(_scenario(scenario), RunSettings(impact, sample_rate_hz=sample_rate_hz),
                         objective, heights=floats(heights) if heights else None,
-                        sub_passes=[int(x) for x in sub_passes.split(",")],
+                        sub_passes=_ints("--sub-passes", sub_passes),
                         door_times=floats(door_times) if door_times else None,
                         n_heights=n_heights, cycle_budget_s=cycle_budget_s,
                         executor=_executor_name(executor, scheduler), workers=workers,
