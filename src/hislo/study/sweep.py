@@ -364,6 +364,8 @@ def read_results(path: str | os.PathLike) -> dict[str, list]:
 # -- progress ---------------------------------------------------------------------------
 
 class _NoBar:
+    """No progress bar: retries and failures still go to the ``hislo.study`` logger."""
+
     def __enter__(self):
         return self
 
@@ -374,7 +376,9 @@ class _NoBar:
         pass
 
     def note(self, msg: str):
-        pass
+        import logging
+
+        logging.getLogger("hislo.study").warning(msg)
 
 
 class _RichBar(_NoBar):
