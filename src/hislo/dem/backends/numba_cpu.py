@@ -807,12 +807,16 @@ def particle_pass(x, v, w, f, tq, rad, mass, invm, invI, mat, xref, ws_wall, ws_
             fy += mi * fp[FP_G + 1]
             fz += mi * fp[FP_G + 2]
             if alpha > 0.0:
-                fx -= alpha * abs(fx) * np.sign(v[i, 0])
-                fy -= alpha * abs(fy) * np.sign(v[i, 1])
-                fz -= alpha * abs(fz) * np.sign(v[i, 2])
-                tx -= alpha * abs(tx) * np.sign(w[i, 0])
-                ty -= alpha * abs(ty) * np.sign(w[i, 1])
-                tz -= alpha * abs(tz) * np.sign(w[i, 2])
+                # PFC-style local damping, F_k (1 - alpha sgn(F_k v_k)) with v_k predicted at
+                # the middle of the force's action (Yade NewtonIntegrator formulation)
+                im = invm[i]
+                iI = invI[i]
+                fx *= 1.0 - alpha * np.sign(fx * (v[i, 0] + half * fx * im))
+                fy *= 1.0 - alpha * np.sign(fy * (v[i, 1] + half * fy * im))
+                fz *= 1.0 - alpha * np.sign(fz * (v[i, 2] + half * fz * im))
+                tx *= 1.0 - alpha * np.sign(tx * (w[i, 0] + half * tx * iI))
+                ty *= 1.0 - alpha * np.sign(ty * (w[i, 1] + half * ty * iI))
+                tz *= 1.0 - alpha * np.sign(tz * (w[i, 2] + half * tz * iI))
             f[i, 0] = fx
             f[i, 1] = fy
             f[i, 2] = fz
