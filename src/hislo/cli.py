@@ -40,6 +40,7 @@ def _mount() -> None:
     from hislo.study.cli import optimise_cmd, run_cmd, sweep_cmd
     app.command("run")(run_cmd), app.command("sweep")(sweep_cmd)
     app.command("optimise")(optimise_cmd)
+    from hislo.vibration.cli import vibration_app; app.add_typer(vibration_app, name="vibration")  # noqa: E702
     from hislo.iso2631.cli import wbv_app
     app.add_typer(wbv_app, name="wbv")
 

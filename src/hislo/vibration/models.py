@@ -48,7 +48,8 @@ def _shipped(key: str, calibrated: bool) -> MultibodyModel:
             cal = read_toml(path)
             if "parameters" not in cal:
                 raise DataFileError(f"{path}: missing [parameters] table")
-            data = apply_overrides(data, cal["parameters"], str(path))
+            params = {(k if "." in k else f"model.{k}"): v for k, v in cal["parameters"].items()}
+            data = apply_overrides(data, params, str(path))
     return model_from_dict(data, model_file)
 
 

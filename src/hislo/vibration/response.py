@@ -44,7 +44,8 @@ def _segments(force: ForceHistory, mass_schedule: bool) -> list[tuple[int, int, 
 
 def truck_response(force: ForceHistory, model: MultibodyModel | str | None = None,
                    points=DEFAULT_POINTS, sample_rate_hz: float | None = None,
-                   mass_schedule: bool = True, strut_model: str = "linear") -> Response:
+                   mass_schedule: bool = True, strut_model: str = "linear",
+                   load: str = "total") -> Response:
     """Accelerations at named points of the truck and operator under a force history.
 
     Parameters
@@ -65,6 +66,10 @@ def truck_response(force: ForceHistory, model: MultibodyModel | str | None = Non
         pass (``force.passes``) the mass is the static load at that instant over g.
         The response is linear time-invariant within each pass and the state is carried
         across (velocities continuous).
+    load : str
+        ``"total"`` (static + dynamic, the physical load) or ``"dynamic"`` (the impact part
+        only, as the thesis's eq. 1.1 and eq. 3.32 and the ADAMS runs of Tables 5.4-6.9 use
+        it: those models have no weight term).
     strut_model : str
         ``"linear"`` or ``"nonlinear"`` (polytropic gas spring and orifice damping for the
         elements of kind ``strut``; see :mod:`hislo.vibration.strut`).
@@ -94,11 +99,14 @@ def truck_response(force: ForceHistory, model: MultibodyModel | str | None = Non
     pt = np.asarray(force.point_m, float)
     if pt.ndim != 1:
         raise InputError("force.point_m", pt.shape, "a fixed application point, shape (3,)")
-    load = -(force.total_N - force.total_N[0])        # downward-positive -> force vector
+    if load not in ("total", "dynamic"):
+        raise InputError("load", load, "'total' or 'dynamic'")
+    series = force.total_N if load == "total" else force.dynamic_N
+    load_vec = -(series - series[0])                   # downward-positive -> force vector
     if strut_model == "nonlinear":
         from hislo.vibration.strut import nonlinear_response
 
-        acc = nonlinear_response(model, points, load, h, tuple(pt))
+        acc = nonlinear_response(model, points, load_vec, h, tuple(pt))
         return _pack(force, acc, model, points, {"strut_model": "nonlinear"})
     if strut_model != "linear":
         raise InputError("strut_model", strut_model, "'linear' or 'nonlinear'")
@@ -107,11 +115,11 @@ def truck_response(force: ForceHistory, model: MultibodyModel | str | None = Non
     segs = _segments(force, mass_schedule)
     for i0, i1, payload in segs:
         ss, md = _system(model, points, round(payload, 3), tuple(pt))
-        a, _, x_end, _ = simulate(md, ss, load[i0:i1 + 1], h, x0)
+        a, _, x_end, _ = simulate(md, ss, load_vec[i0:i1 + 1], h, x0)
         acc[i0:i1 + 1] = a
         x0 = x_end
     return _pack(force, acc, model, points,
-                 {"strut_model": "linear", "mass_schedule": mass_schedule,
+                 {"strut_model": "linear", "mass_schedule": mass_schedule, "load": load,
                   "segments": [(float(t[i0]), float(t[i1]), p) for i0, i1, p in segs]})
 
 

@@ -64,7 +64,7 @@ def test_cat_793d_static_deflection_under_the_payload():
     z_front = front_share * W / (2 * kf)
     z_rear = (1 - front_share) * W / (2 * kr)
     sag_expected = z_rear + (z_front - z_rear) * x_load / xf
-    sag = -(model.point_matrix("sprung", np.asarray(model.load_origin_m)) @ q)[2]
+    sag = -(model.point_matrix("dump_body", np.asarray(model.load_origin_m)) @ q)[2]
     assert sag == pytest.approx(sag_expected, rel=0.02)
     assert np.allclose(K, K.T)
 
@@ -156,12 +156,12 @@ def test_human_model_primary_resonance_4_to_5_hz():
     assert t10 == pytest.approx([0.57, 0.54, 0.63, 0.67], abs=0.02)
 
 
-def test_modal_analysis_reports_heave_and_pitch_of_the_sprung_mass():
+def test_modal_analysis_reports_heave_and_pitch_of_the_chassis():
     modes = modal_analysis(load_model())
     assert np.all(np.diff(modes.undamped_hz) >= -1e-9)
     low = [r for r in modes.table() if r["f_undamped_Hz"] < 3]
-    assert any("sprung.z" in r["dominant"].split(",")[0] for r in low)
-    assert any("sprung.ry" in r["dominant"].split(",")[0] for r in low)
+    assert any("chassis.z" in r["dominant"].split(",")[0] for r in low)
+    assert any("chassis.ry" in r["dominant"].split(",")[0] for r in low)
     assert np.all((modes.damping_ratio > 0) & (modes.damping_ratio <= 1.0 + 1e-9))
 
 

@@ -1,0 +1,95 @@
+"""``hislo vibration``: modes and response of the truck-and-operator model.
+
+    hislo vibration modes [--model cat-793d|FILE.toml] [--payload 90.7t] [--plot modes.png]
+    hislo vibration respond --impact-model thesis-triangular --dump-height 5.5 [--out DIR]
+    hislo vibration beam [--modes 6]
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+vibration_app = typer.Typer(help="Truck, seat and operator vibration (multibody CAT 793D, "
+                                 "thesis body-beam model).", no_args_is_help=True)
+
+
+@vibration_app.command("modes")
+def modes(model: str = typer.Option("cat-793d", help="Shipped model name or model TOML file."),
+          payload: str = typer.Option("0 t", help="Material at rest in the body, e.g. '90.7 t'."),
+          n: int = typer.Option(20, help="Number of modes to print."),
+          plot: Path | None = typer.Option(None, help="Write a PNG of the mode shapes."),
+          uncalibrated: bool = typer.Option(False, help="Prior estimates, not the calibrated set.")
+          ) -> None:
+    """Natural frequencies [Hz], damping ratios and dominant degrees of freedom."""
+    from rich.console import Console
+    from rich.table import Table
+
+    from hislo.units import to_si
+    from hislo.vibration.modal import modal_analysis
+    from hislo.vibration.models import load_model
+
+    mdl = load_model(model, calibrated=not uncalibrated)
+    res = modal_analysis(mdl, to_si(*_split(payload), field="--payload"))
+    table = Table(title=f"{mdl.name}: {mdl.n_dof} degrees of freedom")
+    for col in ("mode", "undamped [Hz]", "damped [Hz]", "damping ratio", "moves mostly"):
+        table.add_column(col)
+    for r in res.table(n):
+        table.add_row(str(r["mode"]), f"{r['f_undamped_Hz']:.2f}", f"{r['f_damped_Hz']:.2f}",
+                      f"{r['damping_ratio']:.3f}", r["dominant"])
+    Console().print(table)
+    if plot:
+        res.plot(plot, n=min(n, 12))
+        Console().print(f"mode shapes written to {plot}")
+
+
+@vibration_app.command("respond")
+def respond(impact_model: str = typer.Option("thesis-triangular", help="Impact model name."),
+            dump_height_m: float = typer.Option(7.33, "--dump-height", help="H_t [m]."),
+            load: str = typer.Option("total", help="'total' (with the weight) or 'dynamic'."),
+            out: Path | None = typer.Option(None, help="Folder for the acceleration CSV."),
+            ) -> None:
+    """Seat, lumbar and cervical r.m.s. per pass for one dumping height."""
+    from rich.console import Console
+
+    from hislo.impact import compute_force
+    from hislo.io import write_csv_atomic
+    from hislo.vibration.calibrate import pass_rms, RMS_WINDOW_S
+    from hislo.vibration.reproduce import thesis_scenario
+    from hislo.vibration.response import truck_response
+
+    force = compute_force(thesis_scenario(dump_height_m), model=impact_model)
+    r = truck_response(force, load=load)
+    con = Console()
+    for p in r.points:
+        for i, row in enumerate(pass_rms(r, force, p)):
+            con.print(f"{p:9s} pass {i + 1}: r.m.s. x {row[0]:.3f}  y {row[1]:.3f}  "
+                      f"z {row[2]:.3f} m/s² ({RMS_WINDOW_S:g} s from first contact)")
+    if out:
+        path = write_csv_atomic(Path(out) / "response_accelerations.csv", r.to_columns())
+        con.print(f"accelerations written to {path}")
+
+
+@vibration_app.command("beam")
+def beam(modes: int = typer.Option(6, help="Number of beam modes to print.")) -> None:
+    """Natural frequencies of the thesis's body beam on its foundation (CAT 793D estimates)."""
+    from rich.console import Console
+
+    from hislo.vibration.beam import BeamOnFoundation
+    from hislo.vibration.models import data_path, read_toml
+
+    b = BeamOnFoundation.from_mapping(read_toml(data_path("cat_793d_beam.toml"))["beam"])
+    for n, f in enumerate(b.natural_frequencies_hz(modes)):
+        Console().print(f"n = {n}: {f:8.2f} Hz, damping ratio {float(b.zeta(n)):.3f}"
+                        + ("  (rigid heave on the foundation)" if n == 0 else ""))
+
+
+def _split(text: str) -> tuple[float, str]:
+    from hislo.errors import InputError
+
+    parts = text.strip().split(maxsplit=1)
+    try:
+        return float(parts[0]), (parts[1] if len(parts) > 1 else "kg")
+    except (ValueError, IndexError):
+        raise InputError("--payload", text, "a mass with its unit, e.g. '90.7 t'") from None
