@@ -36,16 +36,33 @@ def run_case(fn: Callable[[Any], Any], payload: Any) -> Outcome:
     """Call ``fn(payload)`` and turn the result or the exception into an outcome dict.
 
     Runs on the worker; it is a top-level function so that every executor can ship it.
+    The case runs with single-threaded BLAS/OpenMP (threadpoolctl) in every executor: a
+    matrix product summed by 2 threads differs in the last bits from one summed by 1, and
+    dask's workers are single-threaded by default, so this is what makes the tables of
+    the serial, processes and dask executors identical bit for bit (and it avoids
+    oversubscribing the cores when several workers run).
     """
     t0 = time.perf_counter()
     try:
-        value = fn(payload)
+        with _single_threaded():
+            value = fn(payload)
     except Exception as exc:  # noqa: BLE001  (reported, never swallowed: see sweep.py)
         return {"ok": False, "error_type": type(exc).__name__, "error": str(exc) or repr(exc),
                 "hislo_error": isinstance(exc, HisloError),
                 "traceback": traceback.format_exc(limit=8),
                 "worker_s": time.perf_counter() - t0}
     return {"ok": True, "value": value, "worker_s": time.perf_counter() - t0}
+
+
+def _single_threaded():
+    """Context limiting BLAS/OpenMP thread pools to one thread (no-op without threadpoolctl)."""
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # pragma: no cover  (a core dependency; kept importable without)
+        import contextlib
+
+        return contextlib.nullcontext()
+    return threadpool_limits(limits=1)
 
 
 def _lost(exc: BaseException) -> Outcome:
