@@ -93,6 +93,8 @@ def _print_run_summary(console, s: dict, out: Path) -> None:
                   f"with {rec['sub_passes']} sub-pass(es) (thesis: "
                   f"{rec['thesis_dump_height_m']:.2f} m; safe minimum "
                   f"{rec['min_safe_dump_height_m']:.3f} m)")
+    for name, why in rec.get("held_at_scenario_value", {}).items():
+        console.print(f"[yellow]{name}[/]: {why}")
     console.print(f"report: {out / 'report.html'}")
 
 

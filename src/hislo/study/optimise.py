@@ -18,9 +18,11 @@ Method: every combination of a height grid from H_t,min up to the scenario's hei
 H_t,min itself and the thesis's 4.90 m in it), the sub-passes and the door times is
 evaluated with :func:`hislo.study.sweep.run_sweep` (any executor); the best feasible case
 is the recommendation and the non-dominated cases of (cycle time, exposure) are the
-Pareto front. A design variable the chosen impact model does not respond to (the analytic
-models do not use the door-opening time) is held at the scenario's value, and the result
-says so rather than pretending to optimise it.
+Pareto front; equal objectives (to 12 digits) go to the shorter cycle, then to the plan
+closest to the scenario's. A design variable the chosen impact model does not respond to
+(the analytic models do not use the door-opening time; aouad-point's 1 MN does not depend
+on the height) is held at the scenario's value, and the result says so rather than
+pretending to optimise it.
 """
 
 from __future__ import annotations
@@ -145,6 +147,11 @@ def candidate_space(scenario, settings: RunSettings, heights=None, sub_passes=(0
         raise InputError("sub_passes", list(sub_passes), "whole numbers >= 0")
     doors = list(door_times) if door_times else [scenario.shovel.door_opening_time_s]
     held = {}
+    if len(heights) > 1 and not _responds(scenario, settings, H, [max(heights), min(heights)]):
+        held["dump_height_m"] = (
+            f"the {settings.impact_model} impact model's force does not depend on the "
+            f"dumping height; held at the scenario's {scenario.dump_height_m:g} m")
+        heights = [scenario.dump_height_m]
     if len(doors) > 1 and not _responds(scenario, settings, DOOR, doors):
         held["door_opening_time_s"] = (
             f"the {settings.impact_model} impact model does not use the door-opening time; "
@@ -207,10 +214,26 @@ def optimise_plan(scenario, settings: RunSettings | None = None, objective: str 
     sweep = run_sweep(space, scenario, settings, executor=executor, workers=workers,
                       scheduler=scheduler, out_dir=out_dir, progress=progress,
                       console=console)
-    return _assemble(sweep, objective, column, budget, h_min, held, settings)
+    plan = {"dump_height_m": scenario.dump_height_m, "sub_passes": scenario.plan.sub_passes,
+            "door_opening_time_s": scenario.shovel.door_opening_time_s}
+    return _assemble(sweep, objective, column, budget, h_min, held, settings, plan)
 
 
-def _assemble(sweep, objective, column, budget, h_min, held, settings) -> OptimisationResult:
+def _rounded(value: float) -> float:
+    """The objective to 12 significant digits: equal exposures tie (then: shorter cycle,
+    then the plan closest to the scenario's)."""
+    return float(f"{value:.12g}")
+
+
+def _change(row: dict, plan: dict) -> float:
+    """How far a candidate is from the scenario's plan (for ties) [-]."""
+    return (abs(row["dump_height_m"] - plan["dump_height_m"]) +
+            abs(row["sub_passes"] - plan["sub_passes"]) +
+            abs(row["door_opening_time_s"] - plan["door_opening_time_s"]))
+
+
+def _assemble(sweep, objective, column, budget, h_min, held, settings,
+              plan) -> OptimisationResult:
     rows = sweep.rows()
     for r in rows:
         r["feasible"] = r["status"] == "ok"
@@ -228,7 +251,8 @@ def _assemble(sweep, objective, column, budget, h_min, held, settings) -> Optimi
     if not allowed:
         raise InputError("cycle_budget_s", budget, "at least the shortest candidate cycle "
                          f"({min(r['shovel_cycle_time_s'] for r in ok):.2f} s)")
-    best = min(allowed, key=lambda r: (r[column], r["shovel_cycle_time_s"]))
+    best = min(allowed, key=lambda r: (_rounded(r[column]), r["shovel_cycle_time_s"],
+                                       _change(r, plan)))
     thesis = next((r for r in ok if abs(r["dump_height_m"] - THESIS_DUMP_HEIGHT_M) < 1e-9
                    and r["sub_passes"] == 0), None)
     table = {k: [r[k] for r in rows] for k in rows[0]}

@@ -51,3 +51,13 @@ def test_door_time_the_model_ignores_is_held_and_said():
                         n_heights=2, sub_passes=(0,), door_times=(1.0, 2.0), progress=False)
     assert "door_opening_time_s" in res.held
     assert set(res.table["door_opening_time_s"]) == {1.0}
+
+
+def test_height_the_model_ignores_is_held():
+    # aouad-point (thesis eq. 1.1) is a fixed 1 MN point load whatever the height
+    sc = default_scenario()
+    res = optimise_plan(sc, RunSettings("aouad-point"), "peak-force", n_heights=3,
+                        sub_passes=(0,), progress=False)
+    assert "dump_height_m" in res.held
+    assert set(res.table["dump_height_m"]) == {sc.dump_height_m}
+    assert res.best["dump_height_m"] == sc.dump_height_m
