@@ -74,7 +74,7 @@ def build_geometry(scenario, settings: DumpSettings, fill: DipperFill | None = N
     y_d = settings.dipper_y_m
     if y_d is None:
         gs = settings.geometry_scale
-        y_d = (0.15 - 0.5) * sh.dipper_length_m * gs + sh.door_length_m * gs * math.cos(
+        y_d = (0.3 - 0.5) * sh.dipper_length_m * gs + sh.door_length_m * gs * math.cos(
             min(sh.door_open_angle_rad, math.pi / 2))
     dip = dipper_mesh(sh, dump_height_m=scenario.dump_height_m, centre_xy_m=(x_d, y_d),
                       wall_height_m=wall, plan_scale=settings.geometry_scale)
@@ -131,11 +131,13 @@ class Scanner:
         below = z < self.geo.open_tip_z_m
         falling = below & np.isnan(self.arrive_t)
         self.vmax_down = np.where(falling, np.maximum(self.vmax_down, -vz), self.vmax_down)
-        arrive = falling & (self.vmax_down > 1.0) & (-vz < 0.5 * self.vmax_down)
-        self.arrive_t[arrive] = t
-        self.arrive_vz[arrive] = -self.vmax_down[arrive]
         speed = np.linalg.norm(v, axis=1)
         rest = speed < self.settings.settled_speed_m_s
+        # stopped by floor, wall or pile; or found at rest in the body (a gentle landing)
+        arrive = falling & (((self.vmax_down > 1.0) & (-vz < 0.5 * self.vmax_down))
+                            | (rest & plan & (z < self.geo.rim_z_m + 1.0)))
+        self.arrive_t[arrive] = t
+        self.arrive_vz[arrive] = -self.vmax_down[arrive]
         arrived = ~np.isnan(self.arrive_t) & below & plan
         in_dipper = self.is_new & np.isnan(self.exit_t) & ~below
         surface = self._surface_m(p, arrived)
@@ -377,7 +379,18 @@ def run_pass(scenario, settings: DumpSettings, geo: DumpGeometry, fill: DipperFi
     if sim.time_s < t_end and state["settled"] is None:
         if not resumed:
             on_scan(sim)
-        sim.advance(duration_s=t_end - sim.time_s, callback=on_scan, callback_every=scan_every)
+        try:
+            sim.advance(duration_s=t_end - sim.time_s, callback=on_scan, callback_every=scan_every)
+        except SimulationError as exc:
+            if "left the domain" not in str(exc):
+                raise
+            zeta = scenario.material.damping_ratio
+            raise SimulationError(
+                f"pass {index}: a particle was lost, it left the truck body: {exc} With "
+                f"material.damping_ratio = {zeta:g} the rock rebounds with restitution "
+                f"{math.exp(-zeta * math.pi / math.sqrt(1 - zeta ** 2)):.2f}; a value giving "
+                "0.3-0.5 (0.36-0.22) keeps it in, or move the dipper over the middle of the "
+                "body (DumpSettings.dipper_x_from_front_fraction, dipper_y_m)") from None
     wall = _time.time() - t0_wall
     rec = _collect(sim, scanner, index, t_offset_s, door_open, state, masses, is_new,
                    settings, dt, wall)

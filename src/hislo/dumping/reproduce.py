@@ -44,11 +44,21 @@ THESIS_TIMELINE = {7.33: (7.44, 8.72, 12.3, 20, 43.72, 45, 56), 6.33: (8.34, 11.
                    4.90: (7.3, 9.2, 10.4, 18, 40.5, 44, 54)}
 
 
+THESIS_DEM_DAMPING_RATIO = 0.358
+"""Normal damping ratio ζ used for the thesis's DEM runs [-]: restitution e = 0.30.
+
+Table 5.2 prints "Damping 0.04%" without saying which damping; read as ζ = 0.04 (the
+catalogue's value) it gives e = 0.88, the rock rebounds to ~77 % of its fall height and
+leaves the body. e = 0.3 is the middle of the rock–steel (0.3–0.5) and rock–rock
+(0.2–0.4) ranges of the physics notes §2.5. An assumption, stated in every comparison."""
+
+
 def _thesis_scenario(height_m: float):
     from hislo.scenario import default_scenario
 
     return default_scenario().with_updates({"plan.dump_height_m": float(height_m),
-                                            "plan.passes": 2})
+                                            "plan.passes": 2,
+                                            "material.damping_ratio": THESIS_DEM_DAMPING_RATIO})
 
 
 def table_rows(results: dict[float, DumpResult]) -> dict[str, dict[str, list]]:

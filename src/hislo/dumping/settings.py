@@ -51,12 +51,12 @@ class DumpSettings(BaseModel):
         description="Factor on the dipper's plan dimensions (fast tests) [-].")
 
     # -- placement and phases ----------------------------------------------------------
-    dipper_x_from_front_fraction: float = Field(0.35, ge=0.15, le=0.85,
+    dipper_x_from_front_fraction: float = Field(0.45, ge=0.15, le=0.85,
         description="Dipper centre behind the front wall, as a fraction of the body's "
                     "floor length (first passes go to the front half) [-].")
     dipper_y_m: float | None = Field(None, ge=-3, le=3,
         description="Dipper centre, lateral [m]. None: placed so that the tip of the open "
-                    "door is 0.15 dipper lengths left of the centreline, because the open "
+                    "door is 0.3 dipper lengths left of the centreline, because the open "
                     "door chutes the load towards the lip side (-y) and the operator aims "
                     "the stream at the middle of the body.")
     fill_porosity: float = Field(0.66, ge=0.45, le=0.85,
@@ -89,8 +89,10 @@ class DumpSettings(BaseModel):
         description="Relative band around the weight of the material for 'settled' [-].")
     settled_hold_s: float = Field(0.3, ge=0, le=10,
         description="How long the settled condition must hold [s].")
-    peak_window_s: float = Field(0.02, ge=0, le=1.0,
-        description="Moving-average window applied before taking peaks (0: raw) [s].")
+    peak_window_s: float = Field(0.1, ge=0, le=1.0,
+        description="Moving-average window applied before taking peaks (0: raw) [s]; "
+                    "0.1 s is short against a 1-3 s discharge and long against the "
+                    "millisecond rattle of single-sphere impacts.")
 
     # -- output ------------------------------------------------------------------------
     checkpoint_interval_s: float = Field(1.0, gt=0, le=60,

@@ -1,0 +1,76 @@
+"""Two passes of the small dumping scenario: conservation, static load, cushioning, model check."""
+
+import numpy as np
+import pytest
+
+from hislo.scenario.models import GRAVITY_M_S2
+
+
+def test_no_particle_lost(mini_run):
+    scen, res = mini_run
+    n_pass = res.fill.n
+    fin = res.records[-1].final_state["positions_m"]
+    assert len(fin) == 2 * n_pass  # every sphere of both passes is still simulated
+    half_w = scen.truck.body_inside_width_m / 2
+    half_l = scen.truck.body_inside_length_m / 2
+    assert np.all(np.abs(fin[:, 1]) < half_w) and np.all(np.abs(fin[:, 0]) < half_l + 0.6)
+    assert np.all(fin[:, 2] > 0) and np.all(fin[:, 2] < scen.dump_height_m)
+
+
+def test_static_load_equals_weight(mini_run):
+    scen, res = mini_run
+    for k, f in enumerate(res.figures, start=1):
+        weight = GRAVITY_M_S2 * res.fill.mass_kg * k
+        assert f.static_after_N == pytest.approx(weight, rel=0.005), f"pass {k}"
+        assert f.weight_in_body_N == pytest.approx(weight, rel=0.005)
+    # the history's static part ends at the weight of both passes
+    assert res.history.static_N[-1, 2] == pytest.approx(2 * GRAVITY_M_S2 * res.fill.mass_kg, rel=0.005)
+
+
+def test_second_pass_is_cushioned(mini_run):
+    _, res = mini_run
+    p1, p2 = res.figures
+    assert p2.peak_dynamic_N < p1.peak_dynamic_N
+    # the pile of pass 1 raises the surface under the dipper (shorter fall)
+    s1 = res.records[0].scan["surface_m"][0]
+    s2 = res.records[1].scan["surface_m"][0]
+    assert s2 > s1 + 0.3
+
+
+def test_dynamic_peak_matches_momentum_flux_of_same_discharge(mini_run):
+    _, res = mini_run
+    for f in res.figures:
+        assert f.peak_dynamic_N == pytest.approx(f.mf_peak_dynamic_N, rel=0.25), f.index
+
+
+def test_timeline_is_ordered(mini_run):
+    scen, res = mini_run
+    p1, p2 = res.figures
+    assert p1.door_open_s < p1.first_contact_s < p1.peak_s
+    assert p1.shovel_done_s is not None and p1.shovel_done_s < p2.door_open_s
+    # the 30 s swing is on the time axis though it is not integrated
+    assert p2.door_open_s - p1.shovel_done_s == pytest.approx(
+        scen.plan.swing_time_s + 0.5, abs=1e-6)  # + bed_relax_s of pass 2
+    assert np.all(np.diff(res.history.time_s) > 0)
+
+
+def test_fill_reports_porosity(mini_run):
+    _, res = mini_run
+    assert 0.3 < res.fill.porosity < 0.6
+    assert res.fill.mass_kg == pytest.approx(0.13 * 90718.5, rel=0.01)
+
+
+def test_rerun_resumes_from_finished_passes(mini_run, make_mini_settings):
+    from hislo.dumping.runner import run_dumping
+
+    scen, res = mini_run
+    again = run_dumping(scen, make_mini_settings(), res.out_dir, write_files=False)
+    assert again.wall_s < 0.5 * max(sum(r.wall_s for r in res.records), 1.0) + 5
+    assert np.array_equal(again.history.vertical_total_N, res.history.vertical_total_N)
+
+
+def test_outputs_written(mini_run):
+    _, res = mini_run
+    names = {p.name for p in res.files}
+    assert {"force_history.csv", "passes.csv", "discharge.csv", "summary.json",
+            "force_history.png"} <= names

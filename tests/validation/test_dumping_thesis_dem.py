@@ -1,0 +1,66 @@
+"""Ali (2016) section 6.2, Tables 6.3-6.7: the two-pass DEM at full size (slow path).
+
+Full size: 90,718.5 kg a pass (about 3,890 spheres of r 0.10-0.15 m, Table 5.2), both
+passes, H_t = 7.33 m and 4.90 m (Tables 4.2 and 4.8). Minutes per height: marked slow.
+What is asserted, with its source:
+- static load after pass 1 = weight of 100 short tons, 890 kN (g = 9.81, Table 4.1),
+  within 0.5 %; the thesis's 438 kN (Table 6.4) is half of it (reference README);
+- the reference columns of tables_6_3_to_6_5 / 6_6_6_7 / dem_timeline are written exactly;
+- pass 2 is cushioned (peak below pass 1's) at both heights (Table 6.5: 8.2-10.5 %);
+- the pass-1 peak falls with the height (Table 6.3: 838 -> 692 kN);
+- each dynamic peak is within 25 % of the momentum flux of the same DEM discharge.
+"""
+
+import csv
+from pathlib import Path
+
+import pytest
+
+REF = Path("/work/shared/reference/thesis")
+
+
+@pytest.fixture(scope="module")
+def thesis_runs(tmp_path_factory):
+    from hislo.dumping.reproduce import thesis_dem_tables
+
+    out = tmp_path_factory.mktemp("thesis_dem")
+    files, hist = thesis_dem_tables(out, [7.33, 4.90])
+    return out, files, hist
+
+
+@pytest.mark.slow
+def test_tables_have_the_reference_columns(thesis_runs):
+    out, _, _ = thesis_runs
+    for name in ("tables_6_3_to_6_5_dem_passes_kN.csv", "tables_6_6_6_7_dem_percent.csv",
+                 "dem_timeline_s.csv"):
+        ours = next(csv.reader(open(out / name)))
+        if (REF / name).is_file():
+            assert ours == next(csv.reader(open(REF / name)))
+
+
+@pytest.mark.slow
+def test_static_load_is_the_weight_of_100_short_tons(thesis_runs):
+    out, _, _ = thesis_runs
+    rows = list(csv.DictReader(open(out / "tables_6_3_to_6_5_dem_passes_kN.csv")))
+    for r in rows:
+        assert float(r["static_load_kN"]) == pytest.approx(90718.5 * 9.81 / 1e3, rel=0.005)
+        assert float(r["static_load_kN"]) == pytest.approx(2 * 438, rel=0.02)  # Table 6.4 x 2
+
+
+@pytest.mark.slow
+def test_cushioning_and_height_trend(thesis_runs):
+    out, _, _ = thesis_runs
+    rows = {float(r["dumping_distance_Ht_m"]): r for r in
+            csv.DictReader(open(out / "tables_6_3_to_6_5_dem_passes_kN.csv"))}
+    for r in rows.values():
+        assert float(r["pass2_peak_kN"]) < float(r["pass1_peak_kN"])
+    assert float(rows[7.33]["pass1_peak_kN"]) > float(rows[4.9]["pass1_peak_kN"])
+
+
+@pytest.mark.slow
+def test_dem_peaks_follow_momentum_flux_of_their_discharge(thesis_runs):
+    out, _, _ = thesis_runs
+    for r in csv.DictReader(open(out / "dem_comparison.csv")):
+        if r["quantity"] in ("pass1_peak_kN", "pass2_peak_kN"):
+            assert float(r["hislo_dem"]) == pytest.approx(float(r["momentum_flux_dem_discharge"]),
+                                                          rel=0.25)
