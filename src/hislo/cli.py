@@ -37,6 +37,7 @@ def _mount() -> None:
     from hislo.scenario.equipment_cli import equipment_app
     app.add_typer(equipment_app, name="equipment")
     # stage sub-applications (one line each; keep alphabetical):
+    from hislo.dumping.cli import dem_app; app.add_typer(dem_app, name="dem")  # noqa: E702
     from hislo.study.cli import optimise_cmd, run_cmd, sweep_cmd
     app.command("run")(run_cmd), app.command("sweep")(sweep_cmd)
     app.command("optimise")(optimise_cmd)
