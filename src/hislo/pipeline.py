@@ -229,7 +229,9 @@ class ShiftExposure:
                 "loading_vdv_m_s1_75": {a: r.vdv_m_s1_75 for a, r in self.loading.axes.items()},
                 "loading_crest_factor": {a: r.crest_factor
                                          for a, r in self.loading.axes.items()},
-                "loading_mtvv_m_s2": {a: r.mtvv_m_s2 for a, r in self.loading.axes.items()}}
+                "loading_mtvv_m_s2": {a: r.mtvv_m_s2 for a, r in self.loading.axes.items()},
+                "iso2631_5_loading": (self.loading.spinal.to_dict()
+                                      if self.loading.spinal is not None else None)}
 
 
 def shift_periods(scenario, load_record_s: float) -> tuple[float, float]:
@@ -605,7 +607,7 @@ def main_job(scenario, settings: RunSettings, out_dir, objective: str = "a8",
     settings = replace(settings, upto="exposure")
     with _steps(console, 6) as step:
         step("checking the loading plan and computing the impact of each pass")
-        case = run_case(scenario, settings)
+        case = run_case(scenario, replace(settings, spinal=True))  # + ISO 2631-5 shocks
         step("comparing the impact models and the cushioning")
         comparison = _comparison_forces(scenario, settings)
         no_cushion = _no_cushion(scenario, settings)

@@ -47,6 +47,8 @@ def test_run_default_scenario_writes_everything(tmp_path):
     html = (out / "report.html").read_text()
     assert html.count("data:image/png;base64,") == 5
     assert "peak impact load" in done.stderr and "recommended plan" in done.stderr
+    assert s["exposure"]["iso2631_5_loading"]["n_peaks"] >= 1  # ISO 2631-5 on the loading
+    assert "ISO 2631-5:2018" in html
 
 
 @pytest.mark.skipif(not MISSING, reason="every stage is installed")
