@@ -132,6 +132,24 @@ class RunSettings:
         return cls(**d)
 
 
+def check_impact_settings(settings: RunSettings) -> None:
+    """Fail early on an unknown impact model or option (before any case is computed)."""
+    import inspect
+
+    stage_function("impact")
+    from hislo.errors import did_you_mean
+    from hislo.impact import get_model
+
+    impl = get_model(settings.impact_model)
+    allowed = [n for n, p in inspect.signature(impl.force_history).parameters.items()
+               if p.kind == p.KEYWORD_ONLY]
+    for key in settings.impact_options:
+        if key not in allowed:
+            raise InputError(f"{settings.impact_model} option", key,
+                             "one of " + (", ".join(allowed) or "(no options)"),
+                             did_you_mean(key, allowed) if allowed else None)
+
+
 # -- timing of one load -----------------------------------------------------------------
 
 def loading_times(scenario) -> dict[str, float]:
@@ -246,6 +264,23 @@ def shift_periods(scenario, load_record_s: float) -> tuple[float, float]:
     return loading, sh.shift_duration_s - loading
 
 
+def seat_record_over_window(response, window_s: float):
+    """The seat record, padded with a still seat (zero acceleration) to ``window_s`` [s].
+
+    A record shorter than the loading window (the DEM stops when the rock has settled)
+    stands for the whole window, the truck being still for the rest of it (the same
+    assumption as between the passes); a longer record is kept whole.
+    """
+    t = np.asarray(response.time_s, dtype=float)
+    a = np.asarray(response.accel_m_s2["seat"], dtype=float)
+    dt = (t[-1] - t[0]) / (t.size - 1)
+    missing = int(np.floor((t[0] + window_s - t[-1]) / dt + 1e-9))
+    if missing <= 0:
+        return t, a
+    t_pad = t[-1] + dt * np.arange(1, missing + 1)
+    return np.concatenate([t, t_pad]), np.vstack([a, np.zeros((missing, 3))])
+
+
 def exposure_stage(response, scenario, settings: RunSettings) -> ShiftExposure:
     """A(8), VDV(8), zone and EU status of the shift from the seat record of one load."""
     evaluate = stage_function("exposure")
@@ -253,10 +288,10 @@ def exposure_stage(response, scenario, settings: RunSettings) -> ShiftExposure:
 
     if "seat" not in response.accel_m_s2:
         raise InputError("points", list(response.points), "a response that includes 'seat'")
-    loading_s, haul_s = shift_periods(scenario, float(response.time_s[-1] - response.time_s[0]))
-    exposure = max(loading_s, 1e-9) if loading_s > 0 else 1.0
-    res = evaluate(response.accel_m_s2["seat"], time_s=response.time_s, exposure_s=exposure,
-                   spinal=settings.spinal)
+    time_s, seat = seat_record_over_window(response, scenario.shift.loading_window_s)
+    loading_s, haul_s = shift_periods(scenario, float(time_s[-1] - time_s[0]))
+    exposure = loading_s if loading_s > 0 else 1.0
+    res = evaluate(seat, time_s=time_s, exposure_s=exposure, spinal=settings.spinal)
     sh = scenario.shift
     periods = []
     if loading_s > 0:
@@ -454,11 +489,13 @@ NOTES = (
 )
 
 
-def _comparison_forces(scenario, settings: RunSettings) -> dict:
-    """The first pass with every analytic model (the chosen one included)."""
+def _comparison_forces(scenario, settings: RunSettings, chosen=None) -> dict:
+    """The first pass with every analytic model (and the chosen one, ``chosen`` if given)."""
     compute_force = stage_function("impact")
-    out = {}
+    out = {settings.impact_model: chosen} if chosen is not None else {}
     for name in dict.fromkeys((settings.impact_model,) + ANALYTIC_MODELS):
+        if name in out:
+            continue
         opts = settings.impact_options if name == settings.impact_model else {}
         try:
             out[name] = compute_force(scenario, model=name,
@@ -609,7 +646,7 @@ def main_job(scenario, settings: RunSettings, out_dir, objective: str = "a8",
         step("checking the loading plan and computing the impact of each pass")
         case = run_case(scenario, replace(settings, spinal=True))  # + ISO 2631-5 shocks
         step("comparing the impact models and the cushioning")
-        comparison = _comparison_forces(scenario, settings)
+        comparison = _comparison_forces(scenario, settings, case.force)
         no_cushion = _no_cushion(scenario, settings)
         step("searching for the loading plan with the least operator exposure")
         opt = optimise_plan(scenario, _search_settings(settings, optimise_model), objective,

@@ -12,6 +12,24 @@ import typer
 IMPACT_HELP = ("Impact model: momentum-flux, thesis-triangular, aouad-point, single-lump "
                "(or dem when installed); see `hislo impact models`.")
 EXECUTOR_HELP = "Where the cases are computed: serial, processes or dask (dask.distributed)."
+OPTIONS_HELP = ("Options of the impact model as JSON, e.g. '{\"restitution\": 0.2}' "
+                "(momentum-flux) or '{\"settings\": {\"mass_scale\": 0.1}}' (dem).")
+
+
+def _impact_options(text: str | None) -> dict:
+    import json
+
+    from hislo.errors import InputError
+
+    if not text:
+        return {}
+    try:
+        value = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise InputError("--impact-options", text, "a JSON object", str(exc)) from None
+    if not isinstance(value, dict):
+        raise InputError("--impact-options", text, "a JSON object {\"name\": value}")
+    return value
 
 
 def _console():
@@ -39,6 +57,7 @@ def run_cmd(
                                     "thesis case, P&H 4100XPC into CAT 793D)."),
     out: Path = typer.Option(Path("hislo-results/run"), "--out", help="Output folder."),
     impact: str = typer.Option("momentum-flux", "--impact", help=IMPACT_HELP),
+    impact_options: str = typer.Option(None, "--impact-options", help=OPTIONS_HELP),
     objective: str = typer.Option("a8", "--objective",
                                   help="What the loading plan minimises: a8 (A(8), m/s²) or "
                                        "vdv8 (VDV(8), m/s^1.75)."),
@@ -64,7 +83,8 @@ def run_cmd(
 
     console = _console()
     sc = _scenario(scenario)
-    settings = RunSettings(impact_model=impact, sample_rate_hz=sample_rate_hz)
+    settings = RunSettings(impact_model=impact, sample_rate_hz=sample_rate_hz,
+                           impact_options=_impact_options(impact_options))
     summary = main_job(sc, settings, out, objective=objective, cycle_budget_s=cycle_budget_s,
                        executor=_executor_name(executor, scheduler), workers=workers,
                        scheduler=scheduler, console=console, optimise_model=optimise_impact,
@@ -136,6 +156,7 @@ def sweep_cmd(
     scenario: Path = typer.Option(None, "--scenario", help="Base scenario TOML (default: "
                                   "built-in)."),
     impact: str = typer.Option("momentum-flux", "--impact", help=IMPACT_HELP),
+    impact_options: str = typer.Option(None, "--impact-options", help=OPTIONS_HELP),
     upto: str = typer.Option("exposure", "--upto", help="Last stage: impact, response or "
                              "exposure."),
     sample_rate_hz: float = typer.Option(2000.0, "--sample-rate-hz", help="Sample rate [Hz]."),
@@ -156,7 +177,8 @@ def sweep_cmd(
 
     console = _console()
     space = _space(grid, lhs, samples, seed, cases, mc)
-    settings = RunSettings(impact_model=impact, sample_rate_hz=sample_rate_hz, upto=upto)
+    settings = RunSettings(impact_model=impact, sample_rate_hz=sample_rate_hz, upto=upto,
+                           impact_options=_impact_options(impact_options))
     for stage in STAGES[: STAGES.index(upto) + 1]:
         stage_function(stage)  # a missing stage is named before any case is computed
     res = run_sweep(space, _scenario(scenario), settings,
@@ -177,6 +199,7 @@ def optimise_cmd(
     scenario: Path = typer.Argument(None, help="Scenario TOML (default: built-in)."),
     objective: str = typer.Option("a8", "--objective", help="a8, vdv8 or peak-force."),
     impact: str = typer.Option("momentum-flux", "--impact", help=IMPACT_HELP),
+    impact_options: str = typer.Option(None, "--impact-options", help=OPTIONS_HELP),
     heights: str = typer.Option(None, "--heights", help="Dumping heights H_t in m, e.g. "
                                 "7.33,6.33,4.9 (default: from the safe minimum up to the "
                                 "scenario's)."),
@@ -199,7 +222,8 @@ def optimise_cmd(
 
     console = _console()
     floats = (lambda s: [float(x) for x in s.split(",") if x.strip()]) 
-    res = optimise_plan(_scenario(scenario), RunSettings(impact, sample_rate_hz=sample_rate_hz),
+    settings = RunSettings(impact, _impact_options(impact_options), sample_rate_hz)
+    res = optimise_plan(_scenario(scenario), settings,
                         objective, heights=floats(heights) if heights else None,
                         sub_passes=_ints("--sub-passes", sub_passes),
                         door_times=floats(door_times) if door_times else None,

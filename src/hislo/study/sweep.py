@@ -33,7 +33,7 @@ from typing import Callable
 import numpy as np
 
 from hislo.errors import InputError
-from hislo.pipeline import RunSettings, evaluate_case, output_columns
+from hislo.pipeline import RunSettings, check_impact_settings, evaluate_case, output_columns
 from hislo.provenance import input_hash
 from hislo.study.executors import make_executor
 from hislo.study.spaces import ParameterSpace
@@ -182,6 +182,8 @@ def run_sweep(space: ParameterSpace, base_scenario, settings: RunSettings | None
     from hislo.scenario import scenario_to_dict
 
     settings = settings or RunSettings()
+    if evaluator is evaluate_case:
+        check_impact_settings(settings)
     if retries < 0:
         raise InputError("retries", retries, ">= 0")
     if len(space) == 0:

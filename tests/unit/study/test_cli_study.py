@@ -48,3 +48,16 @@ def test_optimise_cli(tmp_path):
     rec = json.loads((out / "recommendation.json").read_text())
     assert rec["sub_passes"] == 1 and rec["dump_height_m"] < 4.9
     assert (out / "pareto.csv").read_text().startswith("case,")
+
+
+def test_impact_options_reach_the_model_and_typos_stop_early(tmp_path, capsys):
+    t = _sweep(tmp_path, "--grid", "sub_passes=0", "--impact", "momentum-flux",
+               "--impact-options", '{"restitution": 0.5}')
+    base = _sweep(tmp_path / "b", "--grid", "sub_passes=0", "--impact", "momentum-flux")
+    # F = (1 + e) mdot v: e = 0.5 raises the bare-floor peak by half
+    assert t["peak_force_kN"][0] == pytest.approx(1.5 * base["peak_force_kN"][0], rel=1e-12)
+    with pytest.raises(SystemExit):
+        _sweep(tmp_path / "c", "--grid", "sub_passes=0", "--impact-options",
+               '{"restitutio": 0.5}')
+    assert "did you mean 'restitution'" in " ".join(capsys.readouterr().err.split())
+    assert not (tmp_path / "c" / "out" / "checkpoint.jsonl").exists()

@@ -57,3 +57,25 @@ def test_outcome_wrapper_reports_errors_without_raising():
     assert not bad["ok"] and bad["error_type"] == "ZeroDivisionError" and not bad["hislo_error"]
     with pytest.raises(InputError, match="did you mean 'dask'"):
         make_executor("dusk")
+
+
+def test_short_record_stands_for_the_window_with_a_still_truck():
+    """A 20 s seat record in a 60 s loading window: energy over 60 s, a_w x sqrt(20/60)."""
+    import numpy as np
+
+    from hislo.pipeline import exposure_stage, seat_record_over_window
+    from hislo.signals import Response
+
+    fs, sc = 500.0, default_scenario()
+    t = np.arange(int(20 * fs)) / fs
+    a = np.zeros((t.size, 3))
+    a[:, 2] = np.sin(2 * np.pi * 5.0 * t)  # synthetic 5 Hz tone (a test record, not a model)
+    resp = Response(t, {"seat": a}, "test tone")
+    tt, aa = seat_record_over_window(resp, 60.0)
+    assert tt[-1] == pytest.approx(60.0, abs=1 / fs) and np.all(aa[t.size:] == 0)
+    short = exposure_stage(resp, sc.with_updates({"shift.loading_window_s": 20.0 - 1 / fs}),
+                           RunSettings())
+    long = exposure_stage(resp, sc, RunSettings())
+    ratio = long.loading.axes["z"].a_w_m_s2 / short.loading.axes["z"].a_w_m_s2
+    assert ratio == pytest.approx(np.sqrt(20.0 / 60.0), rel=0.01)
+    assert long.loading_s == pytest.approx(40 * 60.0, abs=40 / fs)
