@@ -51,14 +51,21 @@ def test_run_default_scenario_writes_everything(tmp_path):
     assert "ISO 2631-5:2018" in html
 
 
-@pytest.mark.skipif(not MISSING, reason="every stage is installed")
-def test_run_names_the_missing_stage(tmp_path):
-    done = _hislo("run", "--out", str(tmp_path / "run"))
-    assert done.returncode == 2
-    text = " ".join(done.stderr.split())
-    assert "is not available in this installation" in text
-    assert "does not make up numbers" in text
-    assert "Traceback" not in done.stderr
+def test_run_names_a_missing_stage(tmp_path, monkeypatch, capsys):
+    """Without the vibration stage, `hislo run` names it, exits 2 and writes nothing."""
+    import hislo.vibration
+
+    from hislo.cli import main
+
+    monkeypatch.delattr(hislo.vibration, "truck_response", raising=False)
+    monkeypatch.setitem(sys.modules, "hislo.vibration.response", None)  # import now fails
+    with pytest.raises(SystemExit) as exit_info:
+        main(["run", "--out", str(tmp_path / "run")])
+    assert exit_info.value.code == 2
+    text = " ".join(capsys.readouterr().err.split())
+    assert "the response stage (truck and seat vibration: hislo.vibration.truck_response)" \
+        in text and "is not available in this installation" in text
+    assert "does not make up numbers" in text and "Traceback" not in text
     assert not (tmp_path / "run" / "summary.json").exists()
 
 
