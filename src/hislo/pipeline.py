@@ -593,6 +593,15 @@ def write_table(out_dir, name: str, columns: dict, metadata: dict | None = None)
     write_parquet_atomic(out_dir / f"{name}.parquet", cols, metadata)
 
 
+def _seeds(settings: RunSettings) -> str:
+    """The random seeds of a run, in words."""
+    if settings.impact_model == "dem":
+        dem = settings.impact_options.get("settings") or {}
+        seed = dem.get("seed", 1) if isinstance(dem, dict) else getattr(dem, "seed", "?")
+        return f"DEM particle placement seed {seed}; every other stage is deterministic"
+    return "none (every stage is deterministic)"
+
+
 def run_provenance(case: CaseResult, opt) -> dict:
     """Version, models, seeds and input hash of a run (report and summary.json)."""
     import platform
@@ -608,7 +617,7 @@ def run_provenance(case: CaseResult, opt) -> dict:
             "response_model": case.response.model, "exposure": "ISO 2631-1:1997 + Amd 1:2010 "
             "weightings Wd/Wk, ISO 2631-1 Annex B, Directive 2002/44/EC",
             "sample_rate_hz": case.settings.sample_rate_hz,
-            "seeds": "none (every stage is deterministic)",
+            "seeds": _seeds(case.settings),
             "optimisation": f"grid of {len(opt.table['case'])} plans, objective "
                             f"{opt.objective}"}
 

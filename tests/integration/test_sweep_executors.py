@@ -55,3 +55,19 @@ def test_cli_sweep_with_dask_writes_csv_and_parquet(tmp_path):
     assert t["status"] == ["ok"] * 9
     assert (out / "results.csv").read_text().splitlines()[0].startswith(
         "case,dump_height_m,sub_passes,status,peak_force_kN")
+
+
+def test_existing_dask_scheduler_is_used_and_left_running(tmp_path):
+    from distributed import Client, LocalCluster
+
+    sp = grid({"sub_passes": ["0", "1", "2"]})
+    settings = RunSettings(impact_model="momentum-flux", upto="impact", sample_rate_hz=500.0)
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                      dashboard_address=None) as cluster:
+        res = run_sweep(sp, default_scenario(), settings, executor="dask",
+                        scheduler=cluster.scheduler_address, progress=False)
+        assert res.columns["status"] == ["ok"] * 3
+        with Client(cluster) as client:  # hislo closed its client, not the cluster
+            assert len(client.scheduler_info()["workers"]) == 1
+    serial = run_sweep(sp, default_scenario(), settings, progress=False)
+    assert _comparable(serial.columns) == _comparable(res.columns)
