@@ -52,6 +52,7 @@ class PassFigures:
     mf_peak_dynamic_N: float
     mf_peak_total_N: float
     mass_kg: float
+    spilled_kg: float = 0.0
 
 
 def moving_average(a: np.ndarray, window: int) -> np.ndarray:
@@ -130,7 +131,8 @@ def pass_figures(rec: PassRecord, scenario, settings: DumpSettings,
                        rec.done_s, rec.settled_s, float(np.mean(total[tail])),
                        GRAVITY_M_S2 * in_body, float(np.max(mf_dyn)),
                        float(np.max(moving_average(mf_dyn + mf_static, 1))),
-                       float(rec.masses_kg[rec.is_new].sum()))
+                       float(rec.masses_kg[rec.is_new].sum()),
+                       float(rec.scan["spilled_kg"][-1]) if "spilled_kg" in rec.scan else 0.0)
 
 
 def force_history(records: list[PassRecord], scenario, settings: DumpSettings,

@@ -27,6 +27,9 @@ def run(scenario_file: Path = typer.Argument(..., help="Scenario TOML file."),
         dt_s: float | None = typer.Option(None, "--dt", help="Time step [s] (default 1/12 of the contact period)."),
         threads: int | None = typer.Option(None, help="Threads for the DEM engine."),
         seed: int = typer.Option(1, help="Seed of the particle placement."),
+        dipper_x_fraction: float = typer.Option(0.45, help="Dipper centre behind the front wall, "
+                                                "fraction of the floor length [-]."),
+        pass_max_s: float = typer.Option(20.0, help="Longest simulated time of a pass [s]."),
         body_mesh: Path | None = typer.Option(None, help="Your own body mesh (STL/OBJ/PLY, metres)."),
         mesh_scale: float = typer.Option(1.0, help="Factor from mesh-file units to metres."),
         quiet: bool = typer.Option(False, help="No progress display."),
@@ -44,7 +47,8 @@ def run(scenario_file: Path = typer.Argument(..., help="Scenario TOML file."),
     if dump_height_m is not None:
         scen = scen.with_updates({"plan.dump_height_m": dump_height_m})
     settings = DumpSettings(mass_scale=mass_scale, radius_scale=radius_scale,
-                            geometry_scale=geometry_scale, dt_s=dt_s, n_threads=threads, seed=seed)
+                            geometry_scale=geometry_scale, dt_s=dt_s, n_threads=threads, seed=seed,
+                            dipper_x_from_front_fraction=dipper_x_fraction, pass_max_s=pass_max_s)
     body = load_user_mesh(body_mesh, scale_to_m=mesh_scale) if body_mesh else None
     res = run_dumping(scen, settings, out, progress=not quiet, body=body)
     console.print(f"[bold]{scen.name}[/]: H_t = {scen.dump_height_m:.2f} m, {res.fill.n} spheres a "

@@ -128,7 +128,7 @@ def floor_height_m(truck, x_m, y_m=0.0):
 
 
 def truck_body_mesh(truck, *, canopy_length_m: float = 2.5, canopy_rise_m: float = CANOPY_RISE_M,
-                    tail_lip_m: float = 0.6, panel_size_m: float = 1.0) -> PartMesh:
+                    tail_lip_m: float | None = None, panel_size_m: float = 1.0) -> PartMesh:
     """Inside surfaces of the haul-truck body as a triangle mesh with named parts.
 
     Parameters
@@ -142,8 +142,10 @@ def truck_body_mesh(truck, *, canopy_length_m: float = 2.5, canopy_rise_m: float
         Height of the front wall and canopy above the rim [m] (Table 5.1: 0.623 m).
     tail_lip_m : float
         Length of the lip rising at 60° at the tail end of the floor (part ``tail``, with
-        the two side plates that close its ends) [m]; it keeps rock that bounces along the
-        floor in the body (a simplification of the 793D's tail chute).
+        the two side plates that close its ends) [m]; default: up to 0.3 m below the rim
+        (at least 0.3 m long). It keeps spheres that bounce and roll along the floor in
+        the body (a simplification of the 793D's tail chute; spheres roll farther than
+        angular rock).
     panel_size_m : float
         Target triangle size [m].
 
@@ -177,8 +179,10 @@ def truck_body_mesh(truck, *, canopy_length_m: float = 2.5, canopy_rise_m: float
     # side walls continue up to the canopy along the front wall's height (short gussets)
     b.quad("front", (hx, -hy, top), (hx, hy, top), (hx + canopy_length_m, hy, top + 0.1),
            (hx + canopy_length_m, -hy, top + 0.1))
+    zt = zf(-hx)
+    if tail_lip_m is None:
+        tail_lip_m = max(0.3, (c - 0.3 - zt) / math.sin(math.radians(60)))
     if tail_lip_m > 0:
-        zt = zf(-hx)
         dx, dz = tail_lip_m * math.cos(math.radians(60)), tail_lip_m * math.sin(math.radians(60))
         b.quad("tail", (-hx, -hy, zt), (-hx, hy, zt), (-hx - dx, hy, zt + dz), (-hx - dx, -hy, zt + dz))
         for s in (-1, 1):  # the side walls close the lip's ends

@@ -58,6 +58,7 @@ class DumpGeometry:
     domain_min_m: tuple
     domain_max_m: tuple
     floor_under_dipper_m: float
+    ground_z_m: float
 
 
 def build_geometry(scenario, settings: DumpSettings, fill: DipperFill | None = None,
@@ -84,11 +85,12 @@ def build_geometry(scenario, settings: DumpSettings, fill: DipperFill | None = N
     lo, hi = body.bounds_m()
     dlo, dhi = dip.shell.bounds_m()
     half_w = tr.body_inside_width_m / 2
-    dom_lo = (min(lo[0], dlo[0]) - 0.5, min(lo[1], dlo[1] - sh.door_length_m) - 0.5, -0.5)
-    dom_hi = (max(hi[0], dhi[0]) + 0.5, max(hi[1], dhi[1]) + 0.5, dhi[2] + 1.0)
+    ground = -tr.floor_height_m  # the ground, B - C below the lowest floor point
+    dom_lo = (min(lo[0], dlo[0]) - 15.0, min(lo[1], dlo[1] - sh.door_length_m) - 15.0, ground - 0.5)
+    dom_hi = (max(hi[0], dhi[0]) + 15.0, max(hi[1], dhi[1]) + 15.0, dhi[2] + 1.0)
     return DumpGeometry(body, dip, scenario.dump_height_m, tr.body_depth_m, open_tip,
-                        np.array([-length / 2, -half_w]), np.array([length / 2, half_w]),
-                        dom_lo, dom_hi, floor_under_m(body, x_d, y_d))
+                        np.array([lo[0], max(lo[1], -half_w)]), np.array([hi[0], min(hi[1], half_w)]),
+                        dom_lo, dom_hi, floor_under_m(body, x_d, y_d), ground)
 
 
 class Scanner:
@@ -138,12 +140,13 @@ class Scanner:
                             | (rest & plan & (z < self.geo.rim_z_m + 1.0)))
         self.arrive_t[arrive] = t
         self.arrive_vz[arrive] = -self.vmax_down[arrive]
-        arrived = ~np.isnan(self.arrive_t) & below & plan
+        arrived = ~np.isnan(self.arrive_t) & below & plan & (z > -0.2)
+        spilled = z < -0.2
         in_dipper = self.is_new & np.isnan(self.exit_t) & ~below
         surface = self._surface_m(p, arrived)
         self.rows.append((t, float(self.m[arrived].sum()), float(self.m[arrived & rest].sum()),
                           float(self.m[in_dipper].sum()), int((~rest).sum()), int(rest.sum()),
-                          surface))
+                          surface, float(self.m[spilled].sum())))
         self.prev_z, self.prev_t = z.copy(), t
 
     def _surface_m(self, p, arrived) -> float:
@@ -158,7 +161,7 @@ class Scanner:
 
     def series(self) -> dict[str, np.ndarray]:
         cols = ("time_s", "arrived_kg", "at_rest_kg", "in_dipper_kg", "n_moving", "n_at_rest",
-                "surface_m")
+                "surface_m", "spilled_kg")
         arr = np.array(self.rows, float).reshape(-1, len(cols))
         return {c: arr[:, i] for i, c in enumerate(cols)}
 
@@ -296,6 +299,8 @@ def build_pass_system(scenario, settings: DumpSettings, geo: DumpGeometry, fill:
     sim.add_mesh(BODY, body.vertices_m, body.faces, material="steel",
                  parts={k: v for k, v in body.parts.items()}, motion=Fixed(),
                  torque_reference_m=(0.0, 0.0, 0.0))
+    sim.add_plane("ground", point_m=(0.0, 0.0, geo.ground_z_m), normal=(0.0, 0.0, 1.0),
+                  material="rock")  # the pit floor: spilled rock comes to rest on it
     sim.add_mesh("dipper", geo.dipper.shell.vertices_m, geo.dipper.shell.faces,
                  material="steel", motion=Fixed())
     t_tab = np.linspace(0.0, settings.pass_max_s + door_open_s + 1.0, 2001)
@@ -309,13 +314,15 @@ def build_pass_system(scenario, settings: DumpSettings, geo: DumpGeometry, fill:
 
 def run_pass(scenario, settings: DumpSettings, geo: DumpGeometry, fill: DipperFill,
              bed: dict | None, index: int, t_offset_s: float, work_dir: Path | None = None,
-             progress: ProgressHook | None = None) -> PassRecord:
+             progress: ProgressHook | None = None, snapshot=None) -> PassRecord:
     """Simulate one pass from the settled fill to the load at rest in the body.
 
     Stops when the dipper is empty and the settled condition of ``settings`` has held for
     ``settled_hold_s``, or at ``pass_max_s`` after the door opened. Checkpoints every
     ``checkpoint_interval_s`` in ``work_dir`` (``pass{k}.ckpt.npz`` + scanner state) and
-    resumes from them.
+    resumes from them. ``snapshot(name, sim, t_global_s)`` is called at the key instants
+    ``door_half_open``, ``first_arrival``, ``half_discharged``, ``dipper_empty`` and
+    ``end`` (VTK files and side views).
     """
     from hislo.dem import DemSystem
 
@@ -348,13 +355,29 @@ def run_pass(scenario, settings: DumpSettings, geo: DumpGeometry, fill: DipperFi
                      settled=None if not np.isfinite(c[1]) else float(c[1]),
                      done=None if not np.isfinite(c[2]) else float(c[2]))
 
+    taken: set = set(st["snaps"].tolist()) if resumed and "snaps" in st else set()
+    state["taken"] = taken
+    new_mass = float(masses[is_new].sum())
+
+    def snap(name, s, t_glob) -> None:
+        if snapshot is not None and name not in taken:
+            taken.add(name)
+            snapshot(name, s, t_glob)
+
     def on_scan(s) -> bool:
         p, v = np.asarray(s.positions_m), np.asarray(s.velocities_m_s)
         scanner.scan(s.time_s, p, v)
         row = scanner.rows[-1]
         t_glob = row[0]
+        if s.time_s >= door_open + 0.5 * scenario.shovel.door_opening_time_s:
+            snap("door_half_open", s, t_glob)
+        if np.any(np.isfinite(scanner.arrive_t[is_new])):
+            snap("first_arrival", s, t_glob)
+        if s.time_s > door_open and row[3] <= 0.5 * new_mass:
+            snap("half_discharged", s, t_glob)
         if state["done"] is None and row[3] <= 1e-9 and s.time_s > door_open:
             state["done"] = t_glob
+            snap("dipper_empty", s, t_glob)
         fz = -float(s.current_wall_forces_N()[BODY][2])
         calm = row[5] >= settings.settled_fraction * len(masses)
         w_body = GRAVITY_M_S2 * row[1]
@@ -386,12 +409,14 @@ def run_pass(scenario, settings: DumpSettings, geo: DumpGeometry, fill: DipperFi
                 raise
             zeta = scenario.material.damping_ratio
             raise SimulationError(
-                f"pass {index}: a particle was lost, it left the truck body: {exc} With "
+                f"pass {index}: a particle was lost (it left the domain, which reaches 15 m "
+                f"beyond the body and down to the ground): {exc} With "
                 f"material.damping_ratio = {zeta:g} the rock rebounds with restitution "
                 f"{math.exp(-zeta * math.pi / math.sqrt(1 - zeta ** 2)):.2f}; a value giving "
                 "0.3-0.5 (0.36-0.22) keeps it in, or move the dipper over the middle of the "
                 "body (DumpSettings.dipper_x_from_front_fraction, dipper_y_m)") from None
     wall = _time.time() - t0_wall
+    snap("end", sim, float(sim.time_s) + t_offset_s)
     rec = _collect(sim, scanner, index, t_offset_s, door_open, state, masses, is_new,
                    settings, dt, wall)
     return rec
@@ -410,6 +435,7 @@ def _save_checkpoint(sim, ckpt: Path, scan_ckpt: Path, scanner: Scanner, is_new,
     nan = lambda x: np.nan if x is None else x
     st["ctl"] = np.array([nan(state["hold_from"]), nan(state["settled"]), nan(state["done"])])
     st["is_new"] = is_new
+    st["snaps"] = np.array(sorted(state.get("taken", ())), dtype="U32")
     buf = io.BytesIO()
     np.savez(buf, **st)
     write_bytes_atomic(scan_ckpt, buf.getvalue())
@@ -429,13 +455,6 @@ def _collect(sim, scanner: Scanner, index, t_offset, door_open, state, masses, i
     final = {"positions_m": np.asarray(sim.positions_m), "velocities_m_s": np.asarray(sim.velocities_m_s),
              "angular_velocities_rad_s": np.asarray(sim.angular_velocities_rad_s),
              "radii_m": np.asarray(sim.radii_m)}
-    lost = ~scanner.in_body_plan(final["positions_m"]) | (final["positions_m"][:, 2] > scanner.geo.open_tip_z_m)
-    if state["settled"] is not None and lost.any():
-        i = int(np.flatnonzero(lost)[0])
-        raise SimulationError(
-            f"pass {index}: {int(lost.sum())} particle(s) ended outside the truck body, e.g. "
-            f"particle {i} at {final['positions_m'][i].round(3).tolist()} m: the load spilled; "
-            "move the dipper over the body (dipper_x_from_front_fraction) or lower the pass")
     relax = 0.0
     sel = ((t - t_offset) < door_open) & ((t - t_offset) > 0.01)
     if sel.sum() > 20 and index > 1:  # largest departure from the load at the door opening

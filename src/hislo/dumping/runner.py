@@ -72,6 +72,27 @@ def get_fill(scenario, settings: DumpSettings, cache_dir: Path | None, console=N
     return fill
 
 
+def _check_run_key(work: Path, scenario, settings: DumpSettings, body) -> None:
+    """Refuse to resume from a work folder written for other inputs."""
+    from hislo.errors import InputError
+
+    skip = {"checkpoint_interval_s", "vtk_interval_s", "write_vtk", "write_pngs", "n_threads"}
+    key = input_hash({"scenario": scenario.model_dump(mode="json"),
+                      "settings": {k: v for k, v in settings.model_dump(mode="json").items()
+                                   if k not in skip},
+                      "body": None if body is None else [body.vertices_m.tolist(),
+                                                         body.faces.tolist()]})
+    path = work / "run_key.txt"
+    if path.is_file() and path.read_text().strip() != key:
+        raise InputError("out", str(work.parent), "a new folder, or the folder of a run with the "
+                         "same scenario and settings", "its work/ folder holds checkpoints of "
+                         "another run; delete it or choose another --out")
+    if not path.is_file():
+        from hislo.io import write_text_atomic
+
+        write_text_atomic(path, key + "\n")
+
+
 class LiveProgress:
     """Rich progress line: simulated time, particles falling / at rest, load, ETA."""
 
@@ -134,6 +155,8 @@ def run_dumping(scenario, settings: DumpSettings | None = None, out_dir: str | P
     work = out / "work" if out is not None else None
     if work is not None:
         work.mkdir(parents=True, exist_ok=True)
+    if work is not None:
+        _check_run_key(work, scenario, settings, body)
     cache = Path(fill_cache_dir) if fill_cache_dir is not None else work
     t_wall = _time.time()
     fill = get_fill(scenario, settings, cache)
@@ -148,7 +171,8 @@ def run_dumping(scenario, settings: DumpSettings | None = None, out_dir: str | P
             if done_path is not None and done_path.is_file():
                 rec = PassRecord.load(done_path)
             else:
-                rec = run_pass(scenario, settings, geo, fill, bed, k, t_offset, work, live)
+                hook = _snapshot_writer(out, scenario, settings, geo, k) if out is not None else None
+                rec = run_pass(scenario, settings, geo, fill, bed, k, t_offset, work, live, hook)
                 if done_path is not None:
                     rec.save(done_path)
             records.append(rec)
@@ -171,6 +195,29 @@ def run_dumping(scenario, settings: DumpSettings | None = None, out_dir: str | P
     if out is not None and write_files:
         res.files = write_outputs(res, scenario, settings)
     return res
+
+
+def _snapshot_writer(out: Path, scenario, settings: DumpSettings, geo: DumpGeometry, k: int):
+    """A snapshot hook writing VTK files and a side-view PNG at each key instant."""
+    from hislo.dumping.geometry import door_angle_rad
+
+    def write(name: str, sim, t_glob: float) -> None:
+        tag = f"pass{k}_{name}"
+        if settings.write_vtk:
+            try:
+                sim.write_vtk(out / "vtk" / tag)
+            except (ImportError, NotImplementedError):
+                pass
+        if settings.write_pngs:
+            d = door_angle_rad(scenario.shovel, sim.time_s - settings.door_delay_s
+                               - (settings.bed_relax_s if k > 1 else 0.0), law=settings.door_law)
+            plot_side_view(out / "views" / f"{tag}.png", geo.body, geo.dipper,
+                           door_rotation_rad=float(d) - scenario.shovel.door_closed_angle_rad,
+                           positions_m=np.asarray(sim.positions_m), radii_m=np.asarray(sim.radii_m),
+                           dump_height_m=scenario.dump_height_m,
+                           title=f"pass {k}: {name.replace('_', ' ')}, t = {t_glob:.2f} s")
+
+    return write
 
 
 def write_outputs(res: DumpResult, scenario, settings: DumpSettings) -> list[Path]:
@@ -204,6 +251,7 @@ def passes_table(figs: list[PassFigures]) -> dict[str, list]:
     return {
         "pass": [f.index for f in figs],
         "mass_kg": [f.mass_kg for f in figs],
+        "spilled_total_kg": [f.spilled_kg for f in figs],
         "door_open_s": [f.door_open_s for f in figs],
         "first_contact_s": [f.first_contact_s for f in figs],
         "peak_s": [f.peak_s for f in figs],

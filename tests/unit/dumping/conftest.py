@@ -45,3 +45,8 @@ def mini_run(tmp_path_factory):
 @pytest.fixture(scope="session")
 def make_mini_settings():
     return mini_settings
+
+
+@pytest.fixture(scope="session")
+def mini_scenario_obj():
+    return mini_scenario()

@@ -15,6 +15,7 @@ def test_no_particle_lost(mini_run):
     half_l = scen.truck.body_inside_length_m / 2
     assert np.all(np.abs(fin[:, 1]) < half_w) and np.all(np.abs(fin[:, 0]) < half_l + 0.6)
     assert np.all(fin[:, 2] > 0) and np.all(fin[:, 2] < scen.dump_height_m)
+    assert all(f.spilled_kg == 0 for f in res.figures)  # nothing fell to the ground
 
 
 def test_static_load_equals_weight(mini_run):
@@ -74,3 +75,34 @@ def test_outputs_written(mini_run):
     names = {p.name for p in res.files}
     assert {"force_history.csv", "passes.csv", "discharge.csv", "summary.json",
             "force_history.png"} <= names
+
+
+def test_interrupted_run_resumes_from_its_checkpoint(mini_run, make_mini_settings, tmp_path,
+                                                     monkeypatch):
+    from hislo.dumping import runner
+
+    scen, res = mini_run
+    st = make_mini_settings(checkpoint_interval_s=0.5)
+    calls = {"n": 0}
+
+    def stop(self, info):  # the user presses Ctrl-C 1.2 s into pass 1
+        calls["n"] += 1
+        if info["pass"] == 1 and info["t_local_s"] > 1.2:
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(runner.LiveProgress, "__call__", stop)
+    with pytest.raises(KeyboardInterrupt):
+        runner.run_dumping(scen, st, tmp_path, progress=False)
+    assert (tmp_path / "work" / "pass1.ckpt.npz").is_file()
+    monkeypatch.undo()
+    again = runner.run_dumping(scen, st, tmp_path, write_files=False)
+    assert again.records[0].steps == res.records[0].steps
+    np.testing.assert_allclose(again.history.vertical_total_N, res.history.vertical_total_N,
+                               rtol=1e-9, atol=1e-6)
+
+
+def test_vtk_snapshots_at_key_instants(mini_run):
+    _, res = mini_run
+    names = {p.name for p in (res.out_dir / "vtk").glob("*.vtu")}
+    for key in ("pass1_first_arrival", "pass1_dipper_empty", "pass2_end"):
+        assert any(n.startswith(key) for n in names), key
