@@ -76,7 +76,7 @@ def run(bed: str, steps: int, threads: int | None) -> dict:
         "loop_s": loop,
         "init_s": t_init,
         "particle_steps_per_s": len(rad) * steps / loop,
-        "floor_force_N": {str(int(s)): float(f[2]) for s, f in zip(step_of, rec.force_N)
+        "floor_force_N": {str(int(s)): -float(f[2]) for s, f in zip(step_of, rec.force_N)
                           if s % 1000 == 0},
         "mean_z_m": float(x[:, 2].mean()),
         "mean_x_m": float(x[:, 0].mean()),

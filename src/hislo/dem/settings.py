@@ -43,5 +43,8 @@ class DemSettings(BaseModel):
                                        description="a wall contact continues (keeps its "
                                                    "history) if its point moved < f x radius")
     steps_per_call: int = Field(1000, ge=1, description="steps per kernel call")
+    thread_wait: Literal["passive", "active"] = Field(
+        "passive", description="OpenMP wait policy of idle worker threads (set before the "
+                               "first parallel run of the process)")
     backend: str = "numba"
     verbose: bool = True

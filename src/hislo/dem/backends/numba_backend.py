@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 
 from hislo.dem.backends import layout as L
@@ -22,6 +24,11 @@ class NumbaBackend:
     name = "numba"
 
     def prepare(self, system) -> None:
+        # Worker threads that sleep at once instead of spinning between the two parallel
+        # loops of every step: on a machine shared by more processes than cores, spinning
+        # made 2 threads 6x slower than 1 (BENCHMARKS.md). Read by the OpenMP runtime when
+        # numba first starts its threads; a value set by the user is kept.
+        os.environ.setdefault("OMP_WAIT_POLICY", system.settings.thread_wait.upper())
         import numba
 
         n = system.settings.n_threads

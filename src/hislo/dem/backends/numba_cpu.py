@@ -404,9 +404,13 @@ def rebuild(x, v, w, f, tq, rad, mass, invm, invI, mat, pid, xref, ws_wall, ws_c
 
 # --------------------------------------------------------------------------- forces
 @njit(cache=True, parallel=True)
-def pair_pass(x, v, w, rad, mass, mat, prow, pnbr, phist, pF, pT, pR, pflag, ptab, ip,
-              fp, update_hist):
-    """Contact force of every listed pair, stored per pair (force on i, n x F_t)."""
+def pair_pass(x, v, w, f, tq, rad, mass, mat, prow, pnbr, phist, pF, pT, pR, pflag, ptab,
+              ip, fp, update_hist):
+    """Contact force of every listed pair (i, j), stored per pair (force on i, n x F_t).
+
+    The sums over each particle's own row (its pairs as i) are written to ``f``/``tq``;
+    :func:`particle_pass` adds the pairs where the particle is j.
+    """
     n = x.shape[0]
     model = ip[IP_MODEL]
     no_tension = ip[IP_NO_TENSION] != 0
@@ -420,6 +424,12 @@ def pair_pass(x, v, w, rad, mass, mat, prow, pnbr, phist, pF, pT, pR, pflag, pta
         xi2 = x[i, 2]
         ri = rad[i]
         mi = mass[i]
+        sfx = 0.0
+        sfy = 0.0
+        sfz = 0.0
+        stx = 0.0
+        sty = 0.0
+        stz = 0.0
         for k in range(prow[i], prow[i + 1]):
             j = pnbr[k]
             dx = xi0 - x[j, 0]
@@ -463,15 +473,33 @@ def pair_pass(x, v, w, rad, mass, mat, prow, pnbr, phist, pF, pT, pR, pflag, pta
             pF[k, 0] = fx
             pF[k, 1] = fy
             pF[k, 2] = fz
-            pT[k, 0] = ny * sz - nz * sy
-            pT[k, 1] = nz * sx - nx * sz
-            pT[k, 2] = nx * sy - ny * sx
+            qx = ny * sz - nz * sy
+            qy = nz * sx - nx * sz
+            qz = nx * sy - ny * sx
+            pT[k, 0] = qx
+            pT[k, 1] = qy
+            pT[k, 2] = qz
+            sfx += fx
+            sfy += fy
+            sfz += fz
+            stx -= ri * qx
+            sty -= ri * qy
+            stz -= ri * qz
             if rolling:
                 mrx, mry, mrz = rolling_torque(P[5], reff, fn, w[i, 0] - w[j, 0],
                                                w[i, 1] - w[j, 1], w[i, 2] - w[j, 2])
                 pR[k, 0] = mrx
                 pR[k, 1] = mry
                 pR[k, 2] = mrz
+                stx += mrx
+                sty += mry
+                stz += mrz
+        f[i, 0] = sfx
+        f[i, 1] = sfy
+        f[i, 2] = sfz
+        tq[i, 0] = stx
+        tq[i, 1] = sty
+        tq[i, 2] = stz
         pflag[i] = flag
 
 
@@ -557,14 +585,15 @@ def _match_slot(ws_wall, ws_cp, i, maxw, wall, qx, qy, qz, lim2, used):
 
 
 @njit(cache=True)
-def _wall_contact(c, i, nnew, wall, mat_w, qx, qy, qz, nx, ny, nz, delta, ux, uy, uz,
-                  ox, oy, oz, x, v, w, rad, mass, mat, ws_wall, ws_cp, ws_h, sn_wall, sn_cp,
-                  sn_h, ptab, ip, fp, used, update_hist):
-    """One particle–wall contact: history slot, force on the particle (force, torque)."""
-    maxw = ip[IP_MAXW]
-    ri = rad[i]
-    lim = fp[FP_MATCH] * ri
-    s = _match_slot(ws_wall, ws_cp, i, maxw, wall, qx, qy, qz, lim * lim, used)
+def _wall_contact(c, i, nnew, wall, P, qx, qy, qz, nx, ny, nz, delta, vrx, vry, vrz,
+                  wrx, wry, wrz, ri, mi, wsx, wsy, wsz, ws_wall, ws_cp, ws_h, sn_wall, sn_cp,
+                  sn_h, model, no_tension, rolling, maxw, lim2, dt, used, update_hist):
+    """One particle–wall contact: history slot, force and torque on the particle.
+
+    ``vr`` is the particle velocity minus the wall velocity at the contact [m/s], ``wr``
+    the particle spin minus the wall's [rad/s], ``ws`` = r_i omega_i [m/s].
+    """
+    s = _match_slot(ws_wall, ws_cp, i, maxw, wall, qx, qy, qz, lim2, used)
     if s >= 0:
         used |= 1 << s
         sn_h[c, nnew, 0] = ws_h[i, s, 0]
@@ -578,17 +607,15 @@ def _wall_contact(c, i, nnew, wall, mat_w, qx, qy, qz, nx, ny, nz, delta, ux, uy
     sn_cp[c, nnew, 0] = qx
     sn_cp[c, nnew, 1] = qy
     sn_cp[c, nnew, 2] = qz
-    P = ptab[mat[i], mat_w]
     hh = sn_h[c]
     fx, fy, fz, sx, sy, sz, fn = contact_force(
-        ip[IP_MODEL], ip[IP_NO_TENSION] != 0, update_hist, nx, ny, nz, delta,
-        v[i, 0] - ux, v[i, 1] - uy, v[i, 2] - uz, ri * w[i, 0], ri * w[i, 1], ri * w[i, 2],
-        mass[i], ri, P, hh, nnew, fp[FP_DT])
+        model, no_tension, update_hist, nx, ny, nz, delta, vrx, vry, vrz, wsx, wsy, wsz,
+        mi, ri, P, hh, nnew, dt)
     tx = -ri * (ny * sz - nz * sy)
     ty = -ri * (nz * sx - nx * sz)
     tz = -ri * (nx * sy - ny * sx)
-    if ip[IP_ROLLING] != 0:
-        mrx, mry, mrz = rolling_torque(P[5], ri, fn, w[i, 0] - ox, w[i, 1] - oy, w[i, 2] - oz)
+    if rolling:
+        mrx, mry, mrz = rolling_torque(P[5], ri, fn, wrx, wry, wrz)
         tx += mrx
         ty += mry
         tz += mrz
@@ -619,6 +646,9 @@ def particle_pass(x, v, w, f, tq, rad, mass, invm, invI, mat, xref, ws_wall, ws_
     vmax2 = fp[FP_VMAX] * fp[FP_VMAX]
     ovl = fp[FP_OVERLAP]
     npl = pl_p.shape[0]
+    model = ip[IP_MODEL]
+    no_tension = ip[IP_NO_TENSION] != 0
+    match = fp[FP_MATCH]
     for c in prange(nchunk):
         for s in range(nslot):
             for k in range(6):
@@ -631,23 +661,14 @@ def particle_pass(x, v, w, f, tq, rad, mass, invm, invI, mat, xref, ws_wall, ws_
         i1 = ((c + 1) * n) // nchunk
         for i in range(i0, i1):
             ri = rad[i]
-            fx = 0.0
-            fy = 0.0
-            fz = 0.0
-            tx = 0.0
-            ty = 0.0
-            tz = 0.0
-            for k in range(prow[i], prow[i + 1]):
-                fx += pF[k, 0]
-                fy += pF[k, 1]
-                fz += pF[k, 2]
-                tx -= ri * pT[k, 0]
-                ty -= ri * pT[k, 1]
-                tz -= ri * pT[k, 2]
-                if rolling:
-                    tx += pR[k, 0]
-                    ty += pR[k, 1]
-                    tz += pR[k, 2]
+            lim2 = (match * ri) ** 2
+            # own row (pairs as i) summed by pair_pass
+            fx = f[i, 0]
+            fy = f[i, 1]
+            fz = f[i, 2]
+            tx = tq[i, 0]
+            ty = tq[i, 1]
+            tz = tq[i, 2]
             for kk in range(rrow[i], rrow[i + 1]):
                 k = ridx[kk]
                 fx -= pF[k, 0]
@@ -686,9 +707,11 @@ def particle_pass(x, v, w, f, tq, rad, mass, invm, invI, mat, xref, ws_wall, ws_
                 qy = x[i, 1] - dd * pl_n[p, 1]
                 qz = x[i, 2] - dd * pl_n[p, 2]
                 gx, gy, gz, hx, hy, hz, used = _wall_contact(
-                    c, i, nnew, pl_slot[p], pl_mat[p], qx, qy, qz, pl_n[p, 0], pl_n[p, 1],
-                    pl_n[p, 2], delta, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, x, v, w, rad, mass, mat,
-                    ws_wall, ws_cp, ws_h, sn_wall, sn_cp, sn_h, ptab, ip, fp, used, write_slots)
+                    c, i, nnew, pl_slot[p], ptab[mat[i], pl_mat[p]], qx, qy, qz, pl_n[p, 0],
+                    pl_n[p, 1], pl_n[p, 2], delta, v[i, 0], v[i, 1], v[i, 2], w[i, 0],
+                    w[i, 1], w[i, 2], ri, mass[i], ri * w[i, 0], ri * w[i, 1], ri * w[i, 2],
+                    ws_wall, ws_cp, ws_h, sn_wall, sn_cp, sn_h, model, no_tension, rolling,
+                    maxw, lim2, dt, used, write_slots)
                 fx += gx
                 fy += gy
                 fz += gz
@@ -780,9 +803,11 @@ def particle_pass(x, v, w, f, tq, rad, mass, invm, invI, mat, xref, ws_wall, ws_
                 uy = mesh_pose[m, POSE_VC + 1] + oz * rx - ox * rz
                 uz = mesh_pose[m, POSE_VC + 2] + ox * ry - oy * rx
                 gx, gy, gz, hx, hy, hz, used = _wall_contact(
-                    c, i, nnew, mesh_slot[m], mesh_mat[m], qx, qy, qz, nx, ny, nz, delta,
-                    ux, uy, uz, ox, oy, oz, x, v, w, rad, mass, mat, ws_wall, ws_cp, ws_h,
-                    sn_wall, sn_cp, sn_h, ptab, ip, fp, used, write_slots)
+                    c, i, nnew, mesh_slot[m], ptab[mat[i], mesh_mat[m]], qx, qy, qz, nx, ny,
+                    nz, delta, v[i, 0] - ux, v[i, 1] - uy, v[i, 2] - uz, w[i, 0] - ox,
+                    w[i, 1] - oy, w[i, 2] - oz, ri, mass[i], ri * w[i, 0], ri * w[i, 1],
+                    ri * w[i, 2], ws_wall, ws_cp, ws_h, sn_wall, sn_cp, sn_h, model,
+                    no_tension, rolling, maxw, lim2, dt, used, write_slots)
                 fx += gx
                 fy += gy
                 fz += gz
@@ -800,6 +825,8 @@ def particle_pass(x, v, w, f, tq, rad, mass, invm, invI, mat, xref, ws_wall, ws_
                         ws_cp[i, s, k] = sn_cp[c, s, k]
                         ws_h[i, s, k] = sn_h[c, s, k]
                 for s in range(nnew, maxw):
+                    if ws_wall[i, s] < 0:
+                        break
                     ws_wall[i, s] = -1
             # ---- body force and local damping
             mi = mass[i]
@@ -1015,8 +1042,8 @@ def run_steps(x, v, w, f, tq, rad, mass, invm, invI, mat, pid, xref, ws_wall, ws
         if st != STATUS_OK:
             return st
         istat[IS_NREBUILD] += 1
-        pair_pass(x, v, w, rad, mass, mat, prow, pnbr, phist, pF, pT, pR, pflag, ptab, ip,
-                  fp, False)
+        pair_pass(x, v, w, f, tq, rad, mass, mat, prow, pnbr, phist, pF, pT, pR, pflag, ptab,
+                  ip, fp, False)
         particle_pass(x, v, w, f, tq, rad, mass, invm, invI, mat, xref, ws_wall, ws_cp, ws_h,
                       prow, pF, pT, pR, rrow, ridx, pflag, crow, ctri, pl_p, pl_n, pl_mat,
                       pl_slot, vw, tri_v, tri_e, e_v, tri_mesh, tri_part, mesh_slot, mesh_mat,
@@ -1047,8 +1074,8 @@ def run_steps(x, v, w, f, tq, rad, mass, invm, invI, mat, pid, xref, ws_wall, ws
             istat[IS_NREBUILD] += 1
             for c in range(dchunk.shape[0]):
                 dchunk[c] = 0.0
-        pair_pass(x, v, w, rad, mass, mat, prow, pnbr, phist, pF, pT, pR, pflag, ptab, ip,
-                  fp, True)
+        pair_pass(x, v, w, f, tq, rad, mass, mat, prow, pnbr, phist, pF, pT, pR, pflag, ptab,
+                  ip, fp, True)
         particle_pass(x, v, w, f, tq, rad, mass, invm, invI, mat, xref, ws_wall, ws_cp, ws_h,
                       prow, pF, pT, pR, rrow, ridx, pflag, crow, ctri, pl_p, pl_n, pl_mat,
                       pl_slot, vw, tri_v, tri_e, e_v, tri_mesh, tri_part, mesh_slot, mesh_mat,
