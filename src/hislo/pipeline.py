@@ -465,11 +465,6 @@ def read_field(scenario, path: str):
     return node
 
 
-def with_settings(settings: RunSettings, **changes) -> RunSettings:
-    """A copy of ``settings`` with fields replaced."""
-    return replace(settings, **changes)
-
-
 # -- the main job: `hislo run` ----------------------------------------------------------
 
 ANALYTIC_MODELS = ("thesis-triangular", "aouad-point", "momentum-flux")
