@@ -104,7 +104,7 @@ def contact_force(model, no_tension, update_hist, nx, ny, nz, delta,
         hx += vtrx * dt
         hy += vtry * dt
         hz += vtrz * dt
-    shrmag = math.sqrt(hx * hx + hy * hy + hz * hz)
+    shrmag2 = hx * hx + hy * hy + hz * hz
     # rotate the spring into the current tangent plane
     rsht = hx * nx + hy * ny + hz * nz
     if update_hist:
@@ -114,11 +114,11 @@ def contact_force(model, no_tension, update_hist, nx, ny, nz, delta,
     fsx = -(kt * hx + ct * vtrx)
     fsy = -(kt * hy + ct * vtry)
     fsz = -(kt * hz + ct * vtrz)
-    fsm = math.sqrt(fsx * fsx + fsy * fsy + fsz * fsz)
+    fsm2 = fsx * fsx + fsy * fsy + fsz * fsz
     fcrit = P[P_MU] * abs(fn)
-    if fsm > fcrit:
-        if shrmag != 0.0 and kt > 0.0:
-            s = fcrit / fsm
+    if fsm2 > fcrit * fcrit:  # square roots only when sliding
+        if shrmag2 != 0.0 and kt > 0.0:
+            s = fcrit / math.sqrt(fsm2)
             hx = s * (hx + ct * vtrx / kt) - ct * vtrx / kt
             hy = s * (hy + ct * vtry / kt) - ct * vtry / kt
             hz = s * (hz + ct * vtrz / kt) - ct * vtrz / kt
