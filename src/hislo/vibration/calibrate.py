@@ -107,7 +107,19 @@ AOUAD_PARAMETERS: tuple[FitParameter, ...] = (
 )
 
 
-def table_5_4_targets(weights_z_pass1: float = 4.0, weight_other: float = 1.0,
+AOUAD_START: dict[str, float] = {
+    "cab_mount_kz_N_m": 9.2e6, "cab_mount_cz_N_s_m": 530.0, "cab_mount_kxy_N_m": 3.9e5,
+    "cab_mount_cxy_N_s_m": 320.0, "seat_kz_N_m": 4.9e5, "seat_cz_N_s_m": 27.0,
+    "seat_kxy_N_m": 2.4e5, "seat_cxy_N_s_m": 220.0, "strut_front_kz_N_m": 7.6e6,
+    "strut_front_cz_N_s_m": 1.1e5, "strut_rear_kz_N_m": 2.2e6, "strut_rear_cz_N_s_m": 6.0e4,
+    "body_pad_kz_N_m": 1.14e8, "body_pad_cz_N_s_m": 3.8e3, "load_origin_x_m": 0.85,
+    "pulse_width_s": 0.026}
+"""Start point of the shipped fit: the result of a first fit (first-pass z weighted 4) that
+itself started from a coarse grid over pad, cab-mount and seat stiffness and pulse width
+(from the priors, the fit stalls in a low-frequency local minimum with lumbar > seat)."""
+
+
+def table_5_4_targets(weights_z_pass1: float = 25.0, weight_other: float = 1.0,
                       weight_pass2: float = 0.5) -> tuple[Target, ...]:
     """Targets from Ali (2016) Table 5.4 (Aouad & Frimpong 2013), shipped as package data."""
     rows = reference_table("table_5_4_aouad_frimpong_2013_rms")
@@ -272,6 +284,40 @@ def calibrate(model, force, targets: tuple[Target, ...] = (),
                              count[0])
 
 
+def evaluate(model, force, targets: tuple[Target, ...], window_s: float = RMS_WINDOW_S,
+             load: str = LOAD) -> tuple[tuple[Target, float], ...]:
+    """(target, achieved r.m.s. [m/s²]) for a model under a loading case."""
+    from hislo.vibration.response import truck_response
+
+    points = tuple(sorted({t.point for t in targets}))
+    r = truck_response(force, model, points, load=load)
+    table = {pt: pass_rms(r, force, pt, window_s) for pt in points}
+    axis = {"x": 0, "y": 1, "z": 2}
+    return tuple((t, float(table[t.point][t.pass_index - 1, axis[t.axis]])) for t in targets)
+
+
+ACCEPTANCE = {"seat": 0.10, "lumbar": 0.15, "cervical": 0.15}
+"""Issue 5's tolerances on the first-pass vertical r.m.s. of Table 5.4 (relative)."""
+
+
+def refine_pulse_width(model, width_s: float, sample_rate_hz: float = 2000.0,
+                       window_s: float = RMS_WINDOW_S, span: float = 0.25) -> float:
+    """Final 1-D step: the pulse width [s] that maximises the smallest margin of the
+    first-pass vertical r.m.s. to :data:`ACCEPTANCE` (seat, lumbar, cervical), searched
+    within ±``span`` of ``width_s`` at the shipping sample rate."""
+    from scipy.optimize import minimize_scalar
+
+    tg = tuple(t for t in table_5_4_targets() if t.axis == "z" and t.pass_index == 1)
+
+    def worst(w):
+        got = evaluate(model, aouad_force(sample_rate_hz, w), tg, window_s)
+        return max(abs(a / t.rms_m_s2 - 1) / ACCEPTANCE[t.point] for t, a in got)
+
+    res = minimize_scalar(worst, bounds=(width_s * (1 - span), width_s * (1 + span)),
+                          method="bounded", options={"xatol": 1e-5})
+    return float(res.x)
+
+
 def write_calibration(result: CalibrationResult, params: tuple[FitParameter, ...],
                       path: str | Path, window_s: float = RMS_WINDOW_S) -> Path:
     """Write the overlay TOML that :func:`hislo.vibration.models.load_model` applies."""
@@ -304,8 +350,8 @@ def write_calibration(result: CalibrationResult, params: tuple[FitParameter, ...
              f"rms_window_s = {window_s}",
              'rms_window = "from each pass first contact, unweighted, per axis"',
              'mass_schedule = "pass 1 material at rest in the body during pass 2"',
-             f"cost = {result.cost:.6g}",
-             f"evaluations = {result.n_evaluations}", "",
+             'procedure = "least squares on weighted log ratios (calibrate.shipped_targets), from calibrate.AOUAD_START, then a 1-D refinement of pulse_width_s at 2 kHz (calibrate.refine_pulse_width); python -m hislo.vibration.calibrate reruns it"',
+             'acceptance = "issue 5: first-pass z within 10 % (seat), 15 % (lumbar, cervical)"', "",
              "[calibration.achieved_m_s2]"]
     for t, a in result.achieved:
         lines.append(f'"{t.point}.{t.axis}.pass{t.pass_index}" = {{ value = {a:.4f}, '
@@ -319,14 +365,40 @@ def write_calibration(result: CalibrationResult, params: tuple[FitParameter, ...
     return write_text_atomic(path, "\n".join(lines) + "\n")
 
 
+def shipped_targets() -> tuple[Target, ...]:
+    """Table 5.4 targets as weighted for the shipped fit: first-pass z 25 (cervical z 75,
+    the hardest: the human chain moves m3 about as much as m2), others 1, pass 2 x 0.5."""
+    out = []
+    for t in table_5_4_targets():
+        if t.point == "cervical" and t.axis == "z" and t.pass_index == 1:
+            t = Target(t.point, t.axis, t.pass_index, t.rms_m_s2, 3 * t.weight)
+        out.append(t)
+    return tuple(out)
+
+
+def finalise(res: CalibrationResult, sample_rate_hz: float = 2000.0) -> CalibrationResult:
+    """Refine the pulse width (:func:`refine_pulse_width`) and re-evaluate every target at
+    the shipping sample rate."""
+    w = refine_pulse_width(res.model, res.values["pulse_width_s"], sample_rate_hz)
+    values = {**res.values, "pulse_width_s": w}
+    achieved = evaluate(res.model, aouad_force(sample_rate_hz, w),
+                        tuple(t for t, _ in res.achieved))
+    return CalibrationResult(values, res.model, achieved, res.cost, res.n_evaluations)
+
+
 def main(out: str | None = None) -> None:  # pragma: no cover - run by hand
     """Refit the shipped set: ``python -m hislo.vibration.calibrate``."""
     from hislo.vibration.models import data_path, load_model
 
     model = load_model("cat-793d", calibrated=False)
     force = lambda pulse_width_s: aouad_force(1000.0, pulse_width_s)
-    res = calibrate(model, force, progress=lambda n, c: print(f"  evaluation {n}: cost {c:.4f}")
+    res = calibrate(model, force, x0=AOUAD_START, max_evaluations=12,
+                    progress=lambda n, c: print(f"  stage 1, evaluation {n}: cost {c:.4f}")
                     if n % 10 == 0 else None)
+    res = calibrate(model, force, shipped_targets(), x0=res.values, max_evaluations=10,
+                    progress=lambda n, c: print(f"  stage 2, evaluation {n}: cost {c:.4f}")
+                    if n % 10 == 0 else None)
+    res = finalise(res)
     for t, a in res.achieved:
         print(f"{t.point:9s} {t.axis} pass {t.pass_index}: {a:6.3f} m/s² (target {t.rms_m_s2})")
     print(res.values)
