@@ -5,9 +5,11 @@ Mankoc et al., Granular Matter 9 (2007); C about 0.55-0.65, k about 1.5 for sphe
 (Nedderman 1992) -- reference/physics-and-equipment-notes.md section 3.3. Asserted: the
 fitted C over several orifice sizes lies in 0.5-0.7.
 
-A small silo (square, 0.16 m wide, filled above 1.2 widths) of about 7,000 spheres d = 1 cm keeps this test in
-minutes; the orifice sizes are D/d = 4-7, smaller than the D/d = 6-20 the notes suggest,
-so the fitted k absorbs the small-orifice departure.
+A square silo 0.22 m wide, filled above 1.2 widths with about 14,000 spheres d = 1 cm,
+and orifices D/d = 5-8 (silo width > 2.5 D) keep this test to minutes (slow). Obtained on
+2026-12-13: C = 0.567, k = 1.65, rho_b = 1340 kg/m3. A smaller silo (0.16 m, D/d = 4-7,
+width / D down to 2.3, intermittent flow at D/d = 4) gave C = 0.42-0.49: outside the law's
+validity conditions.
 """
 
 import math
@@ -20,7 +22,7 @@ from hislo.dem.geometry import disc_with_hole_mesh
 
 RHO, R_MIN, R_MAX = 2500.0, 0.0045, 0.0055
 D_MEAN = R_MIN + R_MAX
-L = 0.16
+L = 0.22
 KN = 2e4
 
 
@@ -46,7 +48,7 @@ def _walls(sim):
 def settled_bed():
     sim = DemSystem(_settings(local_damping=0.4))
     sim.add_material(_material())
-    pos, rad = fill_box((0, 0, 0), (L, L, 0.75), 7.5, RHO, radius_range_m=(R_MIN, R_MAX), seed=4)
+    pos, rad = fill_box((0, 0, 0), (L, L, 1.0), 18.0, RHO, radius_range_m=(R_MIN, R_MAX), seed=4)
     sim.add_particles(pos, rad, "beads")
     _walls(sim)
     sim.add_plane("floor", (0, 0, 0), (0, 0, 1), "beads")
@@ -76,17 +78,12 @@ def discharge_rate(x, r, d_orifice):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=False, reason=(
-    "measured C = 0.42 (k = 1.06, rho_b = 1306 kg/m3) and 0.49 with a shallower fill: this "
-    "silo is too small for the law's validity conditions (D/d = 4-7 instead of 6-20, silo "
-    "width / D down to 2.3 instead of > 2.5; flow at D/d = 4 is intermittent); a silo of "
-    "about 20,000 spheres is needed (minutes on 2 free cores)"))
 def test_beverloo_constant_in_range():
     x, r, rho_b, top = settled_bed()
     # validity (Mankoc et al. 2007): fill height above about 1.2 silo widths, so that the
     # rate does not depend on it (Janssen saturation)
     assert top > 1.2 * L
-    sizes = np.array([4.0, 5.0, 6.0, 7.0]) * D_MEAN
+    sizes = np.array([5.0, 6.0, 7.0, 8.0]) * D_MEAN
     w = np.array([discharge_rate(x, r, d) for d in sizes])
     assert np.all(np.diff(w) > 0)
     slope, intercept = np.polyfit(sizes, w ** 0.4, 1)

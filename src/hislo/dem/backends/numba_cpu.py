@@ -463,7 +463,7 @@ def pair_pass(x, v, w, f, tq, rad, mass, mat, prow, pnbr, phist, pF, pT, pR, pfl
                 flag = k + 1
             mj = mass[j]
             meff = mi * mj / (mi + mj)
-            reff = ri * rj / rsum
+            reff = ri * rj / rsum if (model != 0 or rolling) else 0.0  # unused by linear
             P = ptab[mat[i], mat[j]]
             fx, fy, fz, sx, sy, sz, fn = contact_force(
                 model, no_tension, update_hist, nx, ny, nz, delta,
