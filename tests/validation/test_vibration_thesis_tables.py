@@ -63,7 +63,7 @@ def test_reproduced_tables_keep_the_reference_columns(tmp_path):
         with open(tmp_path / ref) as fh:
             head = fh.readline().strip().split(",")
         assert head[:len(head_ref)] == head_ref
-    assert {"figure_6_21_seat_rms.png", "figure_6_22_seat_rms_reduction.png"} <= names
+    assert {"fig_6_21_seat_rms.png", "fig_6_22_seat_rms_reduction.png"} <= names
     rows = list(csv.DictReader(open(tmp_path / "tables_6_8_6_9_seat_rms.csv")))
     assert [float(r["dumping_distance_Ht_m"]) for r in rows] == [7.33, 4.90]
     assert all(float(r["seat_vertical_rms_m_s2"]) > 0 for r in rows)

@@ -173,10 +173,10 @@ def figures_6_21_6_22(out_dir: Path, cols: dict) -> list[Path]:
     h = np.array(cols["dumping_distance_Ht_m"])
     order = np.argsort(h)
     paths = []
-    specs = [("figure_6_21_seat_rms.png", "seat_vertical_rms_m_s2",
+    specs = [("fig_6_21_seat_rms.png", "seat_vertical_rms_m_s2",
               "thesis_seat_vertical_rms_m_s2", "seat vertical r.m.s. [m/s²]",
               "Fig. 6.21: operator's seat vertical r.m.s. acceleration, pass 1"),
-             ("figure_6_22_seat_rms_reduction.png", "percent_reduction", None,
+             ("fig_6_22_seat_rms_reduction.png", "percent_reduction", None,
               "reduction vs Aouad & Frimpong 3.56 m/s² [%]",
               "Fig. 6.22: reduction of seat vertical r.m.s. against Aouad & Frimpong (2013)")]
     thesis_red = {float(r["dumping_distance_Ht_m"]): float(r["percent_reduction"])
