@@ -37,7 +37,8 @@ def _segments(force: ForceHistory, mass_schedule: bool) -> list[tuple[int, int, 
     out = []
     for k, i0 in enumerate(starts):
         i1 = starts[k + 1] if k + 1 < len(starts) else t.size - 1
-        payload = max(0.0, float(force.static_N[i0, 2] - force.static_N[0, 2])) / GRAVITY_M_S2
+        before = max(i0 - 1, 0)                       # material at rest before the pass
+        payload = max(0.0, float(force.static_N[before, 2] - force.static_N[0, 2])) / GRAVITY_M_S2
         out.append((i0, i1, payload if mass_schedule else 0.0))
     return out
 
