@@ -177,3 +177,22 @@ def test_truck_response_shapes_and_linearity():
     assert np.max(np.abs(r1.accel_m_s2["seat"][t < 0.5])) == 0.0   # causal
     with pytest.raises(InputError, match="point"):
         truck_response(f1, points=("steering_wheel",))
+
+
+def test_mass_schedule_adds_the_material_at_rest_before_each_pass():
+    from hislo.impact import compute_force
+    from hislo.scenario import default_scenario
+    from hislo.vibration.response import _segments
+
+    for name in ("aouad-point", "thesis-triangular"):
+        f = compute_force(default_scenario(), name, sample_rate_hz=200.0)
+        segs = _segments(f, True)
+        t = f.time_s
+        first = [p for i0, _, p in segs if t[i0] < f.passes[1].start_s]
+        second = [p for i0, _, p in segs if t[i0] >= f.passes[1].start_s]
+        assert all(p == 0.0 for p in first)
+        assert second == [pytest.approx(f.passes[0].mass_kg)]
+    model = load_model()
+    dm = model.mass_matrix(90718.5) - model.mass_matrix()
+    i = model.dof_labels.index("dump_body.z")
+    assert dm[i, i] == pytest.approx(90718.5)
