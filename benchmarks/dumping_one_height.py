@@ -46,7 +46,8 @@ def main() -> None:
               f"({r.wall_s / max(r.steps, 1) / len(r.masses_kg) * 1e6:.2f} us per sphere-step); "
               f"peak dynamic {f.peak_dynamic_N / 1e3:.0f} kN, momentum flux of the same discharge "
               f"{f.mf_peak_dynamic_N / 1e3:.0f} kN, settled {f.settled_s}")
-    print(f"total wall clock {wall:.1f} s = {wall / 60:.2f} min (fill included)")
+    print(f"total wall clock {wall:.1f} s = {wall / 60:.2f} min (the dipper fill is cached in "
+          f"--out/work: a run into a fresh --out includes it)")
 
 
 if __name__ == "__main__":

@@ -15,9 +15,10 @@ split as the momentum-flux model (F = (1+e) ṁ v + g M), so the two compare dir
 ``at_rest_kg`` (speed below ``settled_speed_m_s``) is reported alongside.
 
 Momentum flux driven by the DEM's own discharge (``momentum_flux_from_discharge``): each
-particle's crossing of the rim plane (time t_c, vertical speed u_c) is carried down to the
-pile surface h_s(t_c) measured under the dipper by free fall, arriving at
-t_a = t_c + τ with speed v = √(u_c² + 2 g (C − h_s)); F(t) = (1 + e) Σ m_i v_i δ(t − t_a,i)
+particle's crossing of the discharge plane, the height z_d of the open door's tip (time
+t_c, vertical speed u_c; the rim plane is not used because the second pass's pile rises
+above the rim), is carried down to the pile surface h_s(t_c) measured under the dipper
+by free fall, arriving at t_a = t_c + τ with speed v = √(u_c² + 2 g (z_d − h_s)); F(t) = (1 + e) Σ m_i v_i δ(t − t_a,i)
 (binned on the force samples and averaged over ``peak_window_s``) + g M(t), with e the
 material's ``stream_restitution`` (physics notes §2.1).
 """
@@ -78,6 +79,15 @@ def _static_series(rec: PassRecord, t: np.ndarray) -> np.ndarray:
     return GRAVITY_M_S2 * np.interp(t, s["time_s"], s["arrived_kg"])
 
 
+def open_tip_z_m(scenario, geometry_scale: float = 1.0) -> float:
+    """Height of the open door's tip above the lowest floor point: the discharge plane [m]."""
+    import math
+
+    sh = scenario.shovel
+    return scenario.dump_height_m - sh.door_length_m * geometry_scale * (
+        math.sin(min(sh.door_open_angle_rad, math.pi / 2)) - math.sin(sh.door_closed_angle_rad))
+
+
 def momentum_flux_from_discharge(rec: PassRecord, scenario, settings: DumpSettings,
                                  prior_mass_kg: float) -> tuple[np.ndarray, np.ndarray]:
     """Momentum-flux force of the pass's own discharge history on its force samples.
@@ -88,12 +98,12 @@ def momentum_flux_from_discharge(rec: PassRecord, scenario, settings: DumpSettin
     """
     e = scenario.material.stream_restitution
     t = rec.time_s
-    sel = rec.is_new & np.isfinite(rec.rim_t)
-    tc, uc, m = rec.rim_t[sel], -rec.rim_vz[sel], rec.masses_kg[sel]
+    sel = rec.is_new & np.isfinite(rec.exit_t) & np.isfinite(rec.exit_vz)
+    tc, uc, m = rec.exit_t[sel], -rec.exit_vz[sel], rec.masses_kg[sel]
     uc = np.maximum(uc, 0.0)
     s = rec.scan
     h_s = np.interp(tc, s["time_s"], s["surface_m"])
-    drop = np.maximum(scenario.truck.body_depth_m - h_s, 0.0)
+    drop = np.maximum(open_tip_z_m(scenario, settings.geometry_scale) - h_s, 0.0)
     v = np.sqrt(uc ** 2 + 2 * GRAVITY_M_S2 * drop)
     tau = (v - uc) / GRAVITY_M_S2
     ta = tc + tau

@@ -86,8 +86,8 @@ def build_geometry(scenario, settings: DumpSettings, fill: DipperFill | None = N
     dlo, dhi = dip.shell.bounds_m()
     half_w = tr.body_inside_width_m / 2
     ground = -tr.floor_height_m  # the ground, B - C below the lowest floor point
-    dom_lo = (min(lo[0], dlo[0]) - 15.0, min(lo[1], dlo[1] - sh.door_length_m) - 15.0, ground - 0.5)
-    dom_hi = (max(hi[0], dhi[0]) + 15.0, max(hi[1], dhi[1]) + 15.0, dhi[2] + 1.0)
+    dom_lo = (min(lo[0], dlo[0]) - 200.0, min(lo[1], dlo[1] - sh.door_length_m) - 200.0, ground - 0.5)
+    dom_hi = (max(hi[0], dhi[0]) + 200.0, max(hi[1], dhi[1]) + 200.0, dhi[2] + 1.0)
     return DumpGeometry(body, dip, scenario.dump_height_m, tr.body_depth_m, open_tip,
                         np.array([lo[0], max(lo[1], -half_w)]), np.array([hi[0], min(hi[1], half_w)]),
                         dom_lo, dom_hi, floor_under_m(body, x_d, y_d), ground)
@@ -96,7 +96,7 @@ def build_geometry(scenario, settings: DumpSettings, fill: DipperFill | None = N
 class Scanner:
     """Per-particle bookkeeping of a pass from periodic scans of the particle states."""
 
-    FIELDS = ("rim_t", "rim_vz", "exit_t", "arrive_t", "arrive_vz", "vmax_down")
+    FIELDS = ("rim_t", "rim_vz", "exit_t", "exit_vz", "arrive_t", "arrive_vz", "vmax_down")
 
     def __init__(self, n: int, is_new: np.ndarray, geo: DumpGeometry, masses_kg: np.ndarray,
                  radii_m: np.ndarray, settings: DumpSettings, t_offset_s: float):
@@ -107,6 +107,7 @@ class Scanner:
         self.rim_t = np.full(n, np.nan)
         self.rim_vz = np.full(n, np.nan)
         self.exit_t = np.where(is_new, np.nan, -np.inf)
+        self.exit_vz = np.full(n, np.nan)
         self.arrive_t = np.where(is_new, np.nan, -np.inf)
         self.arrive_vz = np.full(n, np.nan)
         self.vmax_down = np.zeros(n)
@@ -125,7 +126,7 @@ class Scanner:
             frac = lambda lvl: np.clip((self.prev_z - lvl) / np.maximum(self.prev_z - z, 1e-12), 0, 1)
             dt = t - self.prev_t
             for lvl, t_arr, v_arr in ((self.geo.rim_z_m, self.rim_t, self.rim_vz),
-                                      (self.geo.open_tip_z_m, self.exit_t, None)):
+                                      (self.geo.open_tip_z_m, self.exit_t, self.exit_vz)):
                 cross = np.isnan(t_arr) & (self.prev_z > lvl) & (z <= lvl) & plan
                 t_arr[cross] = self.prev_t + frac(lvl)[cross] * dt
                 if v_arr is not None:
@@ -203,6 +204,7 @@ class PassRecord:
     rim_t: np.ndarray
     rim_vz: np.ndarray
     exit_t: np.ndarray
+    exit_vz: np.ndarray
     arrive_t: np.ndarray
     arrive_vz: np.ndarray
     masses_kg: np.ndarray
@@ -225,6 +227,7 @@ class PassRecord:
         arrays = {"time_s": self.time_s, "torque_N_m": self.torque_N_m,
                   "max_force_magnitude_N": self.max_force_magnitude_N,
                   "rim_t": self.rim_t, "rim_vz": self.rim_vz, "exit_t": self.exit_t,
+                  "exit_vz": self.exit_vz,
                   "arrive_t": self.arrive_t, "arrive_vz": self.arrive_vz,
                   "masses_kg": self.masses_kg, "is_new": self.is_new}
         arrays.update({f"force__{k}": v for k, v in self.force_N.items()})
@@ -247,7 +250,8 @@ class PassRecord:
         opt = lambda x: None if not np.isfinite(x) else float(x)
         return cls(int(s[0]), float(s[1]), float(s[2]), d["time_s"], pick("force__"),
                    d["torque_N_m"], d["max_force_magnitude_N"], pick("scan__"), d["rim_t"],
-                   d["rim_vz"], d["exit_t"], d["arrive_t"], d["arrive_vz"], d["masses_kg"],
+                   d["rim_vz"], d["exit_t"], d.get("exit_vz", np.full(len(d["exit_t"]), np.nan)),
+                   d["arrive_t"], d["arrive_vz"], d["masses_kg"],
                    d["is_new"].astype(bool), pick("final__"), opt(s[3]), opt(s[4]), float(s[5]),
                    int(s[6]), float(s[7]), float(s[8]), float(s[9]))
 
@@ -381,8 +385,9 @@ def run_pass(scenario, settings: DumpSettings, geo: DumpGeometry, fill: DipperFi
         fz = -float(s.current_wall_forces_N()[BODY][2])
         calm = row[5] >= settings.settled_fraction * len(masses)
         w_body = GRAVITY_M_S2 * row[1]
-        near = abs(fz - w_body) <= settings.settled_force_tolerance * max(weight_total, 1.0)
-        ok = state["done"] is not None and calm and near and row[1] > 0.98 * masses.sum()
+        near = abs(fz - w_body) <= settings.settled_force_tolerance * max(w_body, 1.0)
+        ok = state["done"] is not None and calm and near and \
+            row[1] > 0.98 * (masses.sum() - row[7])  # all but the spilled rock has arrived
         if ok:
             state["hold_from"] = state["hold_from"] or t_glob
             if t_glob - state["hold_from"] >= settings.settled_hold_s:
@@ -409,7 +414,7 @@ def run_pass(scenario, settings: DumpSettings, geo: DumpGeometry, fill: DipperFi
                 raise
             zeta = scenario.material.damping_ratio
             raise SimulationError(
-                f"pass {index}: a particle was lost (it left the domain, which reaches 15 m "
+                f"pass {index}: a particle was lost (it left the domain, which reaches 200 m "
                 f"beyond the body and down to the ground): {exc} With "
                 f"material.damping_ratio = {zeta:g} the rock rebounds with restitution "
                 f"{math.exp(-zeta * math.pi / math.sqrt(1 - zeta ** 2)):.2f}; a value giving "
@@ -462,6 +467,6 @@ def _collect(sim, scanner: Scanner, index, t_offset, door_open, state, masses, i
         relax = float(np.max(np.abs(fz - fz[-20:].mean())))
     return PassRecord(index, t_offset, door_open + t_offset, t, forces, torque, fmax,
                       scanner.series(), scanner.rim_t, scanner.rim_vz, scanner.exit_t,
-                      scanner.arrive_t, scanner.arrive_vz, masses, is_new, final,
+                      scanner.exit_vz, scanner.arrive_t, scanner.arrive_vz, masses, is_new, final,
                       state["settled"], state["done"], float(sim.time_s) + t_offset,
                       int(sim.step), wall, dt, relax)

@@ -125,8 +125,30 @@ def comparison_rows(results: dict[float, DumpResult]) -> dict[str, list]:
              "a percentage of small differences: it follows the pile height under the dipper "
              "and the scatter of single DEM peaks (one seed), see the momentum-flux columns"),
         ]
+        tl = THESIS_TIMELINE.get(round(h, 2))
+        if tl:
+            lead = f1.first_contact_s - res.fill.settle_time_s
+            rows += [
+                ("pass1_first_contact_s", f1.first_contact_s, tl[0], None, None,
+                 f"t = 0 is the start of the settling in the dipper: hislo's fill settles for "
+                 f"{res.fill.settle_time_s:.1f} s, then the door opens and the stream reaches the "
+                 f"body {lead:.2f} s later; the thesis's 'time cushion' before the door opened "
+                 f"was about {tl[0] - 1.2:.0f} s"),
+                ("pass1_first_contact_to_peak_s", f1.peak_s - f1.first_contact_s, tl[1] - tl[0],
+                 None, None, "the rise time follows the door law and the discharge of the "
+                 "DEM fill (porosity, friction, rolling resistance), which the thesis does not give"),
+                ("pass1_first_contact_to_settled_s",
+                 None if f1.settled_s is None else f1.settled_s - f1.first_contact_s,
+                 tl[3] - tl[0], None, None, "hislo's 'settled' is 97 % of the spheres below "
+                 "0.1 m/s with the load within 1 % of the weight for 0.3 s; the thesis reads it "
+                 "off its plots; e = 0.3 and rolling resistance make the bed come to rest sooner"),
+                ("pass2_first_contact_after_pass1_done_s",
+                 f2.first_contact_s - (f1.shovel_done_s or f1.first_contact_s),
+                 tl[4] - tl[2], None, None, "30 s swing in both, plus hislo's 0.5 s bed "
+                 "relaxation and the fall time; the thesis's refill settling is not given"),
+            ]
         for q, ours, thesis, mfc, mfd, why in rows:
-            diff = None if not thesis else 100 * (ours - thesis) / thesis
+            diff = None if not thesis or ours is None else 100 * (ours - thesis) / thesis
             cols["dumping_distance_Ht_m"].append(h)
             cols["quantity"].append(q)
             cols["hislo_dem"].append(ours)

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from hislo.dumping.analysis import momentum_flux_from_discharge, moving_average
+from hislo.dumping.analysis import momentum_flux_from_discharge, moving_average, open_tip_z_m
 from hislo.dumping.passes import PassRecord
 from hislo.dumping.settings import DumpSettings
 from hislo.dumping.setup import (expected_particle_count, fill_porosity,
@@ -43,23 +43,25 @@ def test_fill_porosity_of_a_cubic_lattice():
     assert n == pytest.approx(1 - math.pi / 6, rel=1e-9)
 
 
-def _record(t_rim, u_rim, mass, surface_m):
+def _record(t_exit, u_exit, mass, surface_m):
     t = np.arange(0.0, 4.0, 1e-3)
-    n = len(t_rim)
+    n = len(t_exit)
     return PassRecord(1, 0.0, 0.0, t, {"body": np.zeros((len(t), 3))}, np.zeros((len(t), 3)),
                       np.zeros(len(t)), {"time_s": t[::10], "surface_m": np.full(len(t[::10]), surface_m),
                                          "arrived_kg": np.zeros(len(t[::10]))},
-                      np.asarray(t_rim, float), -np.asarray(u_rim, float), np.zeros(n), np.zeros(n),
-                      np.zeros(n), np.full(n, mass), np.ones(n, bool), {}, None, None, 4.0, 0, 0.0, 1e-4)
+                      np.zeros(n), np.zeros(n), np.asarray(t_exit, float), -np.asarray(u_exit, float),
+                      np.zeros(n), np.zeros(n), np.full(n, mass), np.ones(n, bool), {}, None, None, 4.0, 0, 0.0, 1e-4)
 
 
 def test_momentum_flux_of_a_uniform_stream():
-    # 1000 spheres of 10 kg cross the rim uniformly over 1 s at 8 m/s, fall C - h = 2.33 m
+    # 1000 spheres of 10 kg leave the open door's tip plane z_d uniformly over 1 s at 8 m/s
     scen = default_scenario()
+    z_d = open_tip_z_m(scen)
+    assert z_d == pytest.approx(7.33 - 3.4 * math.sin(math.pi / 4))
     t_rim = 0.5 + np.linspace(0, 1, 1000, endpoint=False)
     rec = _record(t_rim, np.full(1000, 8.0), 10.0, 0.0)
     dyn, static = momentum_flux_from_discharge(rec, scen, DumpSettings(peak_window_s=0.05), 0.0)
-    v = math.sqrt(8.0 ** 2 + 2 * GRAVITY_M_S2 * scen.truck.body_depth_m)
+    v = math.sqrt(8.0 ** 2 + 2 * GRAVITY_M_S2 * z_d)
     mid = (rec.time_s > 1.0) & (rec.time_s < 1.4)
     assert np.mean(dyn[mid]) == pytest.approx(10_000 * v, rel=0.02)  # mdot v, mdot = 10 t/s
     assert np.trapezoid(dyn, rec.time_s) == pytest.approx(10_000 * v, rel=0.01)  # total momentum
@@ -67,5 +69,5 @@ def test_momentum_flux_of_a_uniform_stream():
     # a pile 1 m high shortens the fall (cushioning as shorter fall, physics notes 2.2)
     rec2 = _record(t_rim, np.full(1000, 8.0), 10.0, 1.0)
     dyn2, _ = momentum_flux_from_discharge(rec2, scen, DumpSettings(peak_window_s=0.05), 0.0)
-    v2 = math.sqrt(8.0 ** 2 + 2 * GRAVITY_M_S2 * (scen.truck.body_depth_m - 1.0))
+    v2 = math.sqrt(8.0 ** 2 + 2 * GRAVITY_M_S2 * (z_d - 1.0))
     assert np.trapezoid(dyn2, rec.time_s) == pytest.approx(10_000 * v2, rel=0.01)
