@@ -168,6 +168,8 @@ def _scratch(system, a: dict) -> None:
     a["sn_wall"] = np.zeros((c, maxw), I32)
     a["sn_cp"] = np.zeros((c, maxw, 3))
     a["sn_h"] = np.zeros((c, maxw, 3))
+    a["wc"] = np.zeros((c, maxw, 13))      # wall contact: point, normal, overlap, u, omega
+    a["wci"] = np.zeros((c, maxw, 3), I32)  # wall contact: tracker slot, material, part
     a["wsum"] = np.zeros((nslot, 6))
     a["run_maxabs"] = np.zeros((nslot, 3))
     a["run_maxmag"] = np.zeros(nslot)

@@ -15,7 +15,7 @@ _STATE = ("x v w f tq rad mass invm invI mat pid xref ws_wall ws_cp ws_h prow pn
           "vmesh tri_v tri_e e_v tri_mesh tri_part mesh_slot mesh_mat mesh_moving mesh_ref "
           "mesh_pose slot_ref slot_mesh").split()
 _AFTER = ("ptab ip fp wbuf dchunk echunk sc_t sc_feat sc_key sc_acc sc_q sn_wall sn_cp sn_h "
-          "wsum run_maxabs run_maxmag").split()
+          "wc wci wsum run_maxabs run_maxmag").split()
 
 
 class NumbaBackend:

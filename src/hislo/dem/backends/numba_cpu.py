@@ -584,51 +584,13 @@ def _match_slot(ws_wall, ws_cp, i, maxw, wall, qx, qy, qz, lim2, used):
     return best
 
 
-@njit(cache=True)
-def _wall_contact(c, i, nnew, wall, P, qx, qy, qz, nx, ny, nz, delta, vrx, vry, vrz,
-                  wrx, wry, wrz, ri, mi, wsx, wsy, wsz, ws_wall, ws_cp, ws_h, sn_wall, sn_cp,
-                  sn_h, model, no_tension, rolling, maxw, lim2, dt, used, update_hist):
-    """One particle–wall contact: history slot, force and torque on the particle.
-
-    ``vr`` is the particle velocity minus the wall velocity at the contact [m/s], ``wr``
-    the particle spin minus the wall's [rad/s], ``ws`` = r_i omega_i [m/s].
-    """
-    s = _match_slot(ws_wall, ws_cp, i, maxw, wall, qx, qy, qz, lim2, used)
-    if s >= 0:
-        used |= 1 << s
-        sn_h[c, nnew, 0] = ws_h[i, s, 0]
-        sn_h[c, nnew, 1] = ws_h[i, s, 1]
-        sn_h[c, nnew, 2] = ws_h[i, s, 2]
-    else:
-        sn_h[c, nnew, 0] = 0.0
-        sn_h[c, nnew, 1] = 0.0
-        sn_h[c, nnew, 2] = 0.0
-    sn_wall[c, nnew] = wall
-    sn_cp[c, nnew, 0] = qx
-    sn_cp[c, nnew, 1] = qy
-    sn_cp[c, nnew, 2] = qz
-    hh = sn_h[c]
-    fx, fy, fz, sx, sy, sz, fn = contact_force(
-        model, no_tension, update_hist, nx, ny, nz, delta, vrx, vry, vrz, wsx, wsy, wsz,
-        mi, ri, P, hh, nnew, dt)
-    tx = -ri * (ny * sz - nz * sy)
-    ty = -ri * (nz * sx - nx * sz)
-    tz = -ri * (nx * sy - ny * sx)
-    if rolling:
-        mrx, mry, mrz = rolling_torque(P[5], ri, fn, wrx, wry, wrz)
-        tx += mrx
-        ty += mry
-        tz += mrz
-    return fx, fy, fz, tx, ty, tz, used
-
-
 @njit(cache=True, parallel=True)
 def particle_pass(x, v, w, f, tq, rad, mass, invm, invI, mat, xref, ws_wall, ws_cp, ws_h,
                   prow, pF, pT, pR, rrow, ridx, pflag, crow, ctri,
                   pl_p, pl_n, pl_mat, pl_slot, vw, tri_v, tri_e, e_v, tri_mesh, tri_part,
                   mesh_slot, mesh_mat, mesh_pose, slot_ref, ptab, ip, fp,
                   wbuf, dchunk, echunk, sc_t, sc_feat, sc_key, sc_acc, sc_q, sn_wall, sn_cp,
-                  sn_h, do_kick, do_next, write_slots):
+                  sn_h, wc, wci, do_kick, do_next, write_slots):
     """Total force on every particle, then (optionally) the velocity Verlet update.
 
     ``do_kick``: finish the step (v += dt/2 F/m) and check the guards; ``do_next``: also
@@ -685,16 +647,15 @@ def particle_pass(x, v, w, f, tq, rad, mass, invm, invI, mat, xref, ws_wall, ws_
                 echunk[c, 0] = ERR_OVERLAP_PAIR
                 echunk[c, 1] = i
                 echunk[c, 2] = pflag[i] - 1
-            # ---- walls
-            nnew = 0
-            used = 0
+            # ---- walls: gather the contacts (planes, then de-duplicated mesh contacts)
+            nw = 0
             for p in range(npl):
                 dd = ((x[i, 0] - pl_p[p, 0]) * pl_n[p, 0] + (x[i, 1] - pl_p[p, 1]) * pl_n[p, 1]
                       + (x[i, 2] - pl_p[p, 2]) * pl_n[p, 2])
                 delta = ri - dd
                 if delta <= 0.0:
                     continue
-                if nnew >= maxw:
+                if nw >= maxw:
                     if echunk[c, 0] == 0:
                         echunk[c, 0] = ERR_TOO_MANY_WALL_CONTACTS
                         echunk[c, 1] = i
@@ -703,23 +664,16 @@ def particle_pass(x, v, w, f, tq, rad, mass, invm, invI, mat, xref, ws_wall, ws_
                     echunk[c, 0] = ERR_OVERLAP_WALL
                     echunk[c, 1] = i
                     echunk[c, 2] = pl_slot[p]
-                qx = x[i, 0] - dd * pl_n[p, 0]
-                qy = x[i, 1] - dd * pl_n[p, 1]
-                qz = x[i, 2] - dd * pl_n[p, 2]
-                gx, gy, gz, hx, hy, hz, used = _wall_contact(
-                    c, i, nnew, pl_slot[p], ptab[mat[i], pl_mat[p]], qx, qy, qz, pl_n[p, 0],
-                    pl_n[p, 1], pl_n[p, 2], delta, v[i, 0], v[i, 1], v[i, 2], w[i, 0],
-                    w[i, 1], w[i, 2], ri, mass[i], ri * w[i, 0], ri * w[i, 1], ri * w[i, 2],
-                    ws_wall, ws_cp, ws_h, sn_wall, sn_cp, sn_h, model, no_tension, rolling,
-                    maxw, lim2, dt, used, write_slots)
-                fx += gx
-                fy += gy
-                fz += gz
-                tx += hx
-                ty += hy
-                tz += hz
-                _add_wall_load(wbuf, c, pl_slot[p], slot_ref, gx, gy, gz, qx, qy, qz)
-                nnew += 1
+                for k in range(3):
+                    wc[c, nw, k] = x[i, k] - dd * pl_n[p, k]
+                    wc[c, nw, 3 + k] = pl_n[p, k]
+                    wc[c, nw, 7 + k] = 0.0
+                    wc[c, nw, 10 + k] = 0.0
+                wc[c, nw, 6] = delta
+                wci[c, nw, 0] = pl_slot[p]
+                wci[c, nw, 1] = pl_mat[p]
+                wci[c, nw, 2] = -1
+                nw += 1
             nc = 0
             r2 = ri * ri
             for q in range(crow[i], crow[i + 1]):
@@ -752,7 +706,7 @@ def particle_pass(x, v, w, f, tq, rad, mass, invm, invI, mat, xref, ws_wall, ws_
             for q in range(nc):
                 if sc_acc[c, q] == 0:
                     continue
-                if nnew >= maxw:
+                if nw >= maxw:
                     if echunk[c, 0] == 0:
                         echunk[c, 0] = ERR_TOO_MANY_WALL_CONTACTS
                         echunk[c, 1] = i
@@ -799,25 +753,70 @@ def particle_pass(x, v, w, f, tq, rad, mass, invm, invI, mat, xref, ws_wall, ws_
                 rx = qx - mesh_pose[m, POSE_C]
                 ry = qy - mesh_pose[m, POSE_C + 1]
                 rz = qz - mesh_pose[m, POSE_C + 2]
-                ux = mesh_pose[m, POSE_VC] + oy * rz - oz * ry
-                uy = mesh_pose[m, POSE_VC + 1] + oz * rx - ox * rz
-                uz = mesh_pose[m, POSE_VC + 2] + ox * ry - oy * rx
-                gx, gy, gz, hx, hy, hz, used = _wall_contact(
-                    c, i, nnew, mesh_slot[m], ptab[mat[i], mesh_mat[m]], qx, qy, qz, nx, ny,
-                    nz, delta, v[i, 0] - ux, v[i, 1] - uy, v[i, 2] - uz, w[i, 0] - ox,
-                    w[i, 1] - oy, w[i, 2] - oz, ri, mass[i], ri * w[i, 0], ri * w[i, 1],
-                    ri * w[i, 2], ws_wall, ws_cp, ws_h, sn_wall, sn_cp, sn_h, model,
-                    no_tension, rolling, maxw, lim2, dt, used, write_slots)
+                wc[c, nw, 0] = qx
+                wc[c, nw, 1] = qy
+                wc[c, nw, 2] = qz
+                wc[c, nw, 3] = nx
+                wc[c, nw, 4] = ny
+                wc[c, nw, 5] = nz
+                wc[c, nw, 6] = delta
+                wc[c, nw, 7] = mesh_pose[m, POSE_VC] + oy * rz - oz * ry
+                wc[c, nw, 8] = mesh_pose[m, POSE_VC + 1] + oz * rx - ox * rz
+                wc[c, nw, 9] = mesh_pose[m, POSE_VC + 2] + ox * ry - oy * rx
+                wc[c, nw, 10] = ox
+                wc[c, nw, 11] = oy
+                wc[c, nw, 12] = oz
+                wci[c, nw, 0] = mesh_slot[m]
+                wci[c, nw, 1] = mesh_mat[m]
+                wci[c, nw, 2] = tri_part[t]
+                nw += 1
+            # ---- wall contact forces; a history slot follows its contact point
+            used = 0
+            hh = sn_h[c]
+            for k in range(nw):
+                wall = wci[c, k, 0]
+                qx = wc[c, k, 0]
+                qy = wc[c, k, 1]
+                qz = wc[c, k, 2]
+                nx = wc[c, k, 3]
+                ny = wc[c, k, 4]
+                nz = wc[c, k, 5]
+                s = _match_slot(ws_wall, ws_cp, i, maxw, wall, qx, qy, qz, lim2, used)
+                if s >= 0:
+                    used |= 1 << s
+                    hh[k, 0] = ws_h[i, s, 0]
+                    hh[k, 1] = ws_h[i, s, 1]
+                    hh[k, 2] = ws_h[i, s, 2]
+                else:
+                    hh[k, 0] = 0.0
+                    hh[k, 1] = 0.0
+                    hh[k, 2] = 0.0
+                sn_wall[c, k] = wall
+                sn_cp[c, k, 0] = qx
+                sn_cp[c, k, 1] = qy
+                sn_cp[c, k, 2] = qz
+                P = ptab[mat[i], wci[c, k, 1]]
+                gx, gy, gz, sx, sy, sz, fn = contact_force(
+                    model, no_tension, write_slots, nx, ny, nz, wc[c, k, 6],
+                    v[i, 0] - wc[c, k, 7], v[i, 1] - wc[c, k, 8], v[i, 2] - wc[c, k, 9],
+                    ri * w[i, 0], ri * w[i, 1], ri * w[i, 2], mass[i], ri, P, hh, k, dt)
                 fx += gx
                 fy += gy
                 fz += gz
-                tx += hx
-                ty += hy
-                tz += hz
-                _add_wall_load(wbuf, c, mesh_slot[m], slot_ref, gx, gy, gz, qx, qy, qz)
-                if tri_part[t] >= 0:
-                    _add_wall_load(wbuf, c, tri_part[t], slot_ref, gx, gy, gz, qx, qy, qz)
-                nnew += 1
+                tx -= ri * (ny * sz - nz * sy)
+                ty -= ri * (nz * sx - nx * sz)
+                tz -= ri * (nx * sy - ny * sx)
+                if rolling:
+                    mrx, mry, mrz = rolling_torque(P[5], ri, fn, w[i, 0] - wc[c, k, 10],
+                                                   w[i, 1] - wc[c, k, 11],
+                                                   w[i, 2] - wc[c, k, 12])
+                    tx += mrx
+                    ty += mry
+                    tz += mrz
+                _add_wall_load(wbuf, c, wall, slot_ref, gx, gy, gz, qx, qy, qz)
+                if wci[c, k, 2] >= 0:
+                    _add_wall_load(wbuf, c, wci[c, k, 2], slot_ref, gx, gy, gz, qx, qy, qz)
+            nnew = nw
             if write_slots:
                 for s in range(nnew):
                     ws_wall[i, s] = sn_wall[c, s]
@@ -1022,7 +1021,7 @@ def run_steps(x, v, w, f, tq, rad, mass, invm, invI, mat, pid, xref, ws_wall, ws
               pl_p, pl_n, pl_mat, pl_slot, vref, vw, vreb, vmesh, tri_v, tri_e, e_v,
               tri_mesh, tri_part, mesh_slot, mesh_mat, mesh_moving, mesh_ref, mesh_pose,
               slot_ref, slot_mesh, poses, ptab, ip, fp, wbuf, dchunk, echunk, sc_t, sc_feat,
-              sc_key, sc_acc, sc_q, sn_wall, sn_cp, sn_h, wsum, run_maxabs, run_maxmag,
+              sc_key, sc_acc, sc_q, sn_wall, sn_cp, sn_h, wc, wci, wsum, run_maxabs, run_maxmag,
               rec_f, rec_maxabs, rec_maxmag, rec_step, istat, n_steps, mode):
     """Advance ``n_steps`` velocity-Verlet steps (or only evaluate forces: ``MODE_SETUP``).
 
@@ -1048,7 +1047,8 @@ def run_steps(x, v, w, f, tq, rad, mass, invm, invI, mat, pid, xref, ws_wall, ws
                       prow, pF, pT, pR, rrow, ridx, pflag, crow, ctri, pl_p, pl_n, pl_mat,
                       pl_slot, vw, tri_v, tri_e, e_v, tri_mesh, tri_part, mesh_slot, mesh_mat,
                       mesh_pose, slot_ref, ptab, ip, fp, wbuf, dchunk, echunk, sc_t, sc_feat,
-                      sc_key, sc_acc, sc_q, sn_wall, sn_cp, sn_h, False, False, False)
+                      sc_key, sc_acc, sc_q, sn_wall, sn_cp, sn_h, wc, wci, False, False,
+                      False)
         _reduce_walls(wbuf, wsum)
         if _first_error(echunk, istat):
             return STATUS_ERROR
@@ -1080,7 +1080,8 @@ def run_steps(x, v, w, f, tq, rad, mass, invm, invI, mat, pid, xref, ws_wall, ws
                       prow, pF, pT, pR, rrow, ridx, pflag, crow, ctri, pl_p, pl_n, pl_mat,
                       pl_slot, vw, tri_v, tri_e, e_v, tri_mesh, tri_part, mesh_slot, mesh_mat,
                       mesh_pose, slot_ref, ptab, ip, fp, wbuf, dchunk, echunk, sc_t, sc_feat,
-                      sc_key, sc_acc, sc_q, sn_wall, sn_cp, sn_h, True, s < n_steps - 1, True)
+                      sc_key, sc_acc, sc_q, sn_wall, sn_cp, sn_h, wc, wci, True,
+                      s < n_steps - 1, True)
         _reduce_walls(wbuf, wsum)
         istat[IS_STEP] += 1
         istat[IS_STEPS_DONE] = s + 1
