@@ -15,10 +15,11 @@ split as the momentum-flux model (F = (1+e) ṁ v + g M), so the two compare dir
 ``at_rest_kg`` (speed below ``settled_speed_m_s``) is reported alongside.
 
 Momentum flux driven by the DEM's own discharge (``momentum_flux_from_discharge``): each
-particle's crossing of the discharge plane, the height z_d of the open door's tip (time
-t_c, vertical speed u_c; the rim plane is not used because the second pass's pile rises
-above the rim), is carried down to the pile surface h_s(t_c) measured under the dipper
-by free fall, arriving at t_a = t_c + τ with speed v = √(u_c² + 2 g (z_d − h_s)); F(t) = (1 + e) Σ m_i v_i δ(t − t_a,i)
+particle's crossing of the rim plane z_p = C (time t_c, vertical speed u_c) — or, for the
+particles that never cross it because the pile has risen above the rim (second pass), of
+the discharge plane z_p = z_d at the open door's tip — is carried down to the pile
+surface h_s(t_c) measured under the dipper by free fall, arriving at t_a = t_c + τ with
+speed v = √(u_c² + 2 g (z_p − h_s)); F(t) = (1 + e) Σ m_i v_i δ(t − t_a,i)
 (binned on the force samples and averaged over ``peak_window_s``) + g M(t), with e the
 material's ``stream_restitution`` (physics notes §2.1).
 """
@@ -98,12 +99,16 @@ def momentum_flux_from_discharge(rec: PassRecord, scenario, settings: DumpSettin
     """
     e = scenario.material.stream_restitution
     t = rec.time_s
-    sel = rec.is_new & np.isfinite(rec.exit_t) & np.isfinite(rec.exit_vz)
-    tc, uc, m = rec.exit_t[sel], -rec.exit_vz[sel], rec.masses_kg[sel]
-    uc = np.maximum(uc, 0.0)
+    z_d = open_tip_z_m(scenario, settings.geometry_scale)
+    rim = rec.is_new & np.isfinite(rec.rim_t) & np.isfinite(rec.rim_vz)
+    door = rec.is_new & ~rim & np.isfinite(rec.exit_t) & np.isfinite(rec.exit_vz)
+    tc = np.r_[rec.rim_t[rim], rec.exit_t[door]]
+    uc = np.maximum(-np.r_[rec.rim_vz[rim], rec.exit_vz[door]], 0.0)
+    plane = np.r_[np.full(rim.sum(), scenario.truck.body_depth_m), np.full(door.sum(), z_d)]
+    m = np.r_[rec.masses_kg[rim], rec.masses_kg[door]]
     s = rec.scan
     h_s = np.interp(tc, s["time_s"], s["surface_m"])
-    drop = np.maximum(open_tip_z_m(scenario, settings.geometry_scale) - h_s, 0.0)
+    drop = np.maximum(plane - h_s, 0.0)
     v = np.sqrt(uc ** 2 + 2 * GRAVITY_M_S2 * drop)
     tau = (v - uc) / GRAVITY_M_S2
     ta = tc + tau

@@ -49,7 +49,8 @@ def _record(t_exit, u_exit, mass, surface_m):
     return PassRecord(1, 0.0, 0.0, t, {"body": np.zeros((len(t), 3))}, np.zeros((len(t), 3)),
                       np.zeros(len(t)), {"time_s": t[::10], "surface_m": np.full(len(t[::10]), surface_m),
                                          "arrived_kg": np.zeros(len(t[::10]))},
-                      np.zeros(n), np.zeros(n), np.asarray(t_exit, float), -np.asarray(u_exit, float),
+                      np.full(n, np.nan), np.full(n, np.nan), np.asarray(t_exit, float),
+                      -np.asarray(u_exit, float),
                       np.zeros(n), np.zeros(n), np.full(n, mass), np.ones(n, bool), {}, None, None, 4.0, 0, 0.0, 1e-4)
 
 
