@@ -108,15 +108,18 @@ AOUAD_PARAMETERS: tuple[FitParameter, ...] = (
 
 
 AOUAD_START: dict[str, float] = {
-    "cab_mount_kz_N_m": 9.2e6, "cab_mount_cz_N_s_m": 530.0, "cab_mount_kxy_N_m": 3.9e5,
-    "cab_mount_cxy_N_s_m": 320.0, "seat_kz_N_m": 4.9e5, "seat_cz_N_s_m": 27.0,
-    "seat_kxy_N_m": 2.4e5, "seat_cxy_N_s_m": 220.0, "strut_front_kz_N_m": 7.6e6,
-    "strut_front_cz_N_s_m": 1.1e5, "strut_rear_kz_N_m": 2.2e6, "strut_rear_cz_N_s_m": 6.0e4,
-    "body_pad_kz_N_m": 1.14e8, "body_pad_cz_N_s_m": 3.8e3, "load_origin_x_m": 0.85,
-    "pulse_width_s": 0.026}
-"""Start point of the shipped fit: the result of a first fit (first-pass z weighted 4) that
-itself started from a coarse grid over pad, cab-mount and seat stiffness and pulse width
-(from the priors, the fit stalls in a low-frequency local minimum with lumbar > seat)."""
+    "cab_mount_kz_N_m": 10911100.0, "cab_mount_cz_N_s_m": 567.589, "cab_mount_kxy_N_m": 388158.0,
+    "cab_mount_cxy_N_s_m": 201.734, "seat_kz_N_m": 1366560.0, "seat_cz_N_s_m": 26.9972,
+    "seat_kxy_N_m": 236898.0, "seat_cxy_N_s_m": 103.222, "strut_front_kz_N_m": 7761820.0,
+    "strut_front_cz_N_s_m": 39827.7, "strut_rear_kz_N_m": 1429680.0,
+    "strut_rear_cz_N_s_m": 70667.9, "body_pad_kz_N_m": 141815000.0,
+    "body_pad_cz_N_s_m": 7899.89, "load_origin_x_m": 1.09677, "pulse_width_s": 0.0243795}
+"""Start point of the last stage of the shipped fit. How it was reached (from the priors the
+fit stalls in a low-frequency local minimum with lumbar > seat): a coarse grid over body-pad,
+cab-mount and seat stiffness and pulse width; a fit with first-pass z weighted 4; one with
+:func:`table_5_4_targets` weights (25); one with :func:`shipped_targets`. The last stage
+(:func:`main`: :func:`shipped_targets`, 10 iterations, then :func:`finalise`) gives the
+shipped overlay."""
 
 
 def table_5_4_targets(weights_z_pass1: float = 25.0, weight_other: float = 1.0,
@@ -392,11 +395,8 @@ def main(out: str | None = None) -> None:  # pragma: no cover - run by hand
 
     model = load_model("cat-793d", calibrated=False)
     force = lambda pulse_width_s: aouad_force(1000.0, pulse_width_s)
-    res = calibrate(model, force, x0=AOUAD_START, max_evaluations=12,
-                    progress=lambda n, c: print(f"  stage 1, evaluation {n}: cost {c:.4f}")
-                    if n % 10 == 0 else None)
-    res = calibrate(model, force, shipped_targets(), x0=res.values, max_evaluations=10,
-                    progress=lambda n, c: print(f"  stage 2, evaluation {n}: cost {c:.4f}")
+    res = calibrate(model, force, shipped_targets(), x0=AOUAD_START, max_evaluations=10,
+                    progress=lambda n, c: print(f"  evaluation {n}: cost {c:.4f}")
                     if n % 10 == 0 else None)
     res = finalise(res)
     for t, a in res.achieved:

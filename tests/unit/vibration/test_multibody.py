@@ -66,7 +66,7 @@ def test_cat_793d_static_deflection_under_the_payload():
     sag_expected = z_rear + (z_front - z_rear) * x_load / xf
     sag = -(model.point_matrix("dump_body", np.asarray(model.load_origin_m)) @ q)[2]
     assert sag == pytest.approx(sag_expected, rel=0.02)
-    assert np.allclose(K, K.T)
+    assert np.allclose(K, K.T, rtol=1e-12, atol=1e-12 * np.abs(K).max())
 
 
 def test_free_undamped_energy_is_conserved():
