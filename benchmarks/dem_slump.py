@@ -59,9 +59,10 @@ def run(bed: str, steps: int, threads: int | None) -> dict:
     sim.initialise()  # compiles (or loads the cache) and evaluates the first forces
     t_init = time.perf_counter() - t0
     tracemalloc.start()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     sim.advance(steps=steps)
     loop = time.perf_counter() - t0
+    loop_cpu = time.process_time() - c0
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
     rec = sim.tracker("floor")
@@ -74,6 +75,7 @@ def run(bed: str, steps: int, threads: int | None) -> dict:
         "steps": int(steps),
         "threads": int(numba.get_num_threads()),
         "loop_s": loop,
+        "loop_cpu_s": loop_cpu,
         "init_s": t_init,
         "particle_steps_per_s": len(rad) * steps / loop,
         "floor_force_N": {str(int(s)): -float(f[2]) for s, f in zip(step_of, rec.force_N)
