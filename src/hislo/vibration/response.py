@@ -55,6 +55,7 @@ def truck_response(force: ForceHistory, model: MultibodyModel | str | None = Non
         Load of the rock on the body (static + dynamic, downward positive; applied at
         ``force.point_m`` in truck-body axes, origin at the body floor centre). The load
         relative to its first sample is applied (the truck is at rest under it at t = 0).
+        A moving point (shape (n, 3)) is replaced by its load-weighted mean.
     model : MultibodyModel, str or None
         A loaded model, a shipped name / model-file path, or None for the calibrated CAT 793D.
     points : sequence of str
@@ -98,8 +99,13 @@ def truck_response(force: ForceHistory, model: MultibodyModel | str | None = Non
         t = force.time_s
     h = float(t[1] - t[0])
     pt = np.asarray(force.point_m, float)
-    if pt.ndim != 1:
-        raise InputError("force.point_m", pt.shape, "a fixed application point, shape (3,)")
+    if pt.ndim == 2 and pt.shape == (t.size, 3):
+        # a moving point (DEM): the load-weighted mean position (the network is linear
+        # time-invariant; the moment of a moving point is not tracked)
+        w = np.abs(force.total_N[:, 2])
+        pt = (pt * w[:, None]).sum(axis=0) / w.sum() if w.sum() > 0 else pt.mean(axis=0)
+    if pt.shape != (3,) or not np.all(np.isfinite(pt)):
+        raise InputError("force.point_m", pt.shape, "a point of shape (3,) or (n, 3) [m]")
     if load not in ("total", "dynamic"):
         raise InputError("load", load, "'total' or 'dynamic'")
     series = force.total_N if load == "total" else force.dynamic_N

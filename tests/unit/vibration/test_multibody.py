@@ -196,3 +196,12 @@ def test_mass_schedule_adds_the_material_at_rest_before_each_pass():
     dm = model.mass_matrix(90718.5) - model.mass_matrix()
     i = model.dof_labels.index("dump_body.z")
     assert dm[i, i] == pytest.approx(90718.5)
+
+
+def test_moving_load_point_uses_its_load_weighted_mean():
+    t = np.arange(0, 3, 1 / 500)
+    fz = 1e6 * np.where((t > 0.5) & (t < 0.6), np.sin(np.pi * (t - 0.5) / 0.1), 0.0)
+    moving = np.column_stack([np.where(fz > 0, 1.0, 9.0), 0 * t, 0 * t])
+    r1 = truck_response(ForceHistory(t, np.zeros_like(t), fz, "p", point_m=moving))
+    r2 = truck_response(ForceHistory(t, np.zeros_like(t), fz, "p", point_m=[1.0, 0, 0]))
+    assert np.allclose(r1.accel_m_s2["seat"], r2.accel_m_s2["seat"])
