@@ -8,7 +8,6 @@ tracker records. Public arrays are always in the order particles were added.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -470,7 +469,3 @@ class _Progress:
         if self.bar:
             self.bar.stop()
 
-
-def _unit(v) -> np.ndarray:
-    v = np.asarray(v, float)
-    return v / math.sqrt(float(v @ v))

@@ -144,3 +144,16 @@ def test_configuration_after_initialise_refused():
     sim.initialise()
     with pytest.raises(InputError, match="before initialise"):
         sim.add_plane("floor", (0, 0, 0), (0, 0, 1), "rock")
+
+
+def test_progress_and_callback_stop():
+    sim = small_bed()
+    sim.initialise()
+    seen = []
+
+    def cb(s):
+        seen.append(s.step)
+        return s.step < 30  # stop after the third call
+
+    sim.advance(steps=100, progress=True, callback=cb, callback_every=10)
+    assert seen == [10, 20, 30] and sim.step == 30
