@@ -383,7 +383,9 @@ def run_pass(scenario, settings: DumpSettings, geo: DumpGeometry, fill: DipperFi
             state["done"] = t_glob
             snap("dipper_empty", s, t_glob)
         fz = -float(s.current_wall_forces_N()[BODY][2])
-        calm = row[5] >= settings.settled_fraction * len(masses)
+        kept = p[:, 2] > -0.2  # spheres spilled onto the ground do not hold up "settled"
+        slow = np.linalg.norm(v[kept], axis=1) < settings.settled_speed_m_s
+        calm = np.count_nonzero(slow) >= settings.settled_fraction * np.count_nonzero(kept)
         w_body = GRAVITY_M_S2 * row[1]
         near = abs(fz - w_body) <= settings.settled_force_tolerance * max(w_body, 1.0)
         ok = state["done"] is not None and calm and near and \
