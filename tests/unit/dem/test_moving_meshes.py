@@ -112,3 +112,17 @@ def test_parts_sum_to_whole_mesh():
     total = sum(sim.tracker("box", part=p).force_N for p in parts)
     assert np.allclose(whole, total, rtol=1e-9, atol=1e-6)
     assert sorted(sim.tracker_names()) == sorted(["box"] + [f"box/{p}" for p in parts])
+
+
+def test_trimesh_object_and_stl_file_accepted(tmp_path):
+    import trimesh
+
+    box = trimesh.creation.box(extents=(1.0, 1.0, 1.0))  # centred on the origin
+    box.export(tmp_path / "box.stl")
+    for mesh in (box, str(tmp_path / "box.stl")):
+        sim = _sim()
+        sim.add_mesh("box", mesh, material="rock")
+        sim.add_particles([[0.1, 0.05, -0.5 + R - 1e-5]], [R], "rock")
+        sim.initialise()
+        sim.advance(duration_s=0.05)
+        assert -sim.tracker("box").force_N[-1, 2] == pytest.approx(M * 9.81, rel=1e-3)
