@@ -15,9 +15,10 @@ split as the momentum-flux model (F = (1+e) ṁ v + g M), so the two compare dir
 ``at_rest_kg`` (speed below ``settled_speed_m_s``) is reported alongside.
 
 Momentum flux driven by the DEM's own discharge (``momentum_flux_from_discharge``): each
-particle's crossing of the rim plane z_p = C (time t_c, vertical speed u_c) — or, for the
-particles that never cross it because the pile has risen above the rim (second pass), of
-the discharge plane z_p = z_d at the open door's tip — is carried down to the pile
+particle's crossing of the rim plane z_p = C (time t_c, vertical speed u_c), made in free
+fall before it was stopped — or, for the particles stopped above it on a pile that has
+risen above the rim (second pass), its crossing of the discharge plane z_p = z_d at the
+open door's tip — is carried down to the pile
 surface h_s(t_c) measured under the dipper by free fall, arriving at t_a = t_c + τ with
 speed v = √(u_c² + 2 g (z_p − h_s)); F(t) = (1 + e) Σ m_i v_i δ(t − t_a,i)
 (binned on the force samples and averaged over ``peak_window_s``) + g M(t), with e the
@@ -100,7 +101,9 @@ def momentum_flux_from_discharge(rec: PassRecord, scenario, settings: DumpSettin
     e = scenario.material.stream_restitution
     t = rec.time_s
     z_d = open_tip_z_m(scenario, settings.geometry_scale)
-    rim = rec.is_new & np.isfinite(rec.rim_t) & np.isfinite(rec.rim_vz)
+    arrive = np.where(np.isnan(rec.arrive_t), np.inf, rec.arrive_t)
+    # the rim crossing counts only when made in free fall, before the sphere was stopped
+    rim = rec.is_new & np.isfinite(rec.rim_t) & np.isfinite(rec.rim_vz) & (rec.rim_t <= arrive)
     door = rec.is_new & ~rim & np.isfinite(rec.exit_t) & np.isfinite(rec.exit_vz)
     tc = np.r_[rec.rim_t[rim], rec.exit_t[door]]
     uc = np.maximum(-np.r_[rec.rim_vz[rim], rec.exit_vz[door]], 0.0)
@@ -171,10 +174,15 @@ def force_history(records: list[PassRecord], scenario, settings: DumpSettings,
             dyn.append(np.zeros((1, 3)))
         elif k > 0:  # swing: flat at the settled load of the previous pass
             prev_t = ts[-1][-1]
-            if t[0] > prev_t + 1e-6:
-                ts.append(np.array([0.5 * (prev_t + t[0])]))
-                stat.append(stat[-1][-1:].copy())
-                dyn.append(dyn[-1][-1:].copy())
+            start = t[0] + 0.02  # the first 20 ms of a fresh system build its contacts
+            if start > prev_t + 2e-3:
+                last_t = ts[-1]
+                tail = last_t >= last_t[-1] - 0.1
+                s_end = stat[-1][tail].mean(axis=0, keepdims=True)
+                d_end = dyn[-1][tail].mean(axis=0, keepdims=True)
+                ts.append(np.array([prev_t + 1e-3, start - 1e-3]))
+                stat.append(np.repeat(s_end, 2, axis=0))
+                dyn.append(np.repeat(d_end, 2, axis=0))
         keep = t > (ts[-1][-1] if ts else -np.inf)
         ts.append(t[keep])
         stat.append(s[keep])

@@ -239,7 +239,7 @@ def write_outputs(res: DumpResult, scenario, settings: DumpSettings) -> list[Pat
     files.append(write_csv_atomic(out / "passes.csv", passes_table(res.figures), digits=6))
     files.append(write_csv_atomic(out / "discharge.csv", discharge_table(res.records), digits=6))
     files.append(write_json_atomic(out / "summary.json", summary(res, scenario, settings)))
-    files.append(plot_force_history(out / "force_history.png", res, scenario))
+    files.append(plot_force_history(out / "force_history.png", res, scenario, settings))
     if settings.write_pngs:
         files += key_views(res, scenario, out / "views")
     return files
@@ -305,7 +305,7 @@ def summary(res: DumpResult, scenario, settings: DumpSettings) -> dict:
     }
 
 
-def plot_force_history(path: Path, res: DumpResult, scenario, mf=None) -> Path:
+def plot_force_history(path: Path, res: DumpResult, scenario, settings: DumpSettings) -> Path:
     """The vertical load on the body against time, static part dashed (Figs. 6.11-6.17)."""
     import matplotlib
 
@@ -314,7 +314,12 @@ def plot_force_history(path: Path, res: DumpResult, scenario, mf=None) -> Path:
 
     h = res.history
     fig, ax = plt.subplots(figsize=(10, 4.5))
-    ax.plot(h.time_s, h.vertical_total_N / 1e3, lw=0.6, label="DEM total (1 ms means)")
+    from hislo.dumping.analysis import moving_average
+
+    ax.plot(h.time_s, h.vertical_total_N / 1e3, lw=0.4, color="0.75", label="DEM total, 1 ms means")
+    w = max(1, int(round(settings.peak_window_s / settings.record_interval_s)))
+    ax.plot(h.time_s, moving_average(h.vertical_total_N, w) / 1e3, lw=1.2, color="tab:blue",
+            label=f"DEM total, {settings.peak_window_s:g} s moving average (peaks taken on it)")
     ax.plot(h.time_s, h.static_N[:, 2] / 1e3, "--", lw=1.0, label="static: weight of material arrived")
     for f in res.figures:
         ax.plot([f.peak_s], [f.peak_total_N / 1e3], "v", color="tab:red")
