@@ -25,25 +25,35 @@ app = typer.Typer(
 console = Console(stderr=True)
 
 
-def _mount() -> None:
-    """Mount the sub-applications of every stage (imported lazily inside their commands)."""
-    from hislo.impact.cli import impact_app
-    from hislo.reporting.cli import reproduce_app
-    from hislo.scenario.cli import scenario_app
+#: (command name, module, attribute): each stage's typer sub-application.
+SUB_APPS = (
+    ("scenario", "hislo.scenario.cli", "scenario_app"),
+    ("equipment", "hislo.scenario.equipment_cli", "equipment_app"),
+    ("impact", "hislo.impact.cli", "impact_app"),
+    ("dem", "hislo.dumping.cli", "dem_app"),
+    ("vibration", "hislo.vibration.cli", "vibration_app"),
+    ("wbv", "hislo.iso2631.cli", "wbv_app"),
+    ("reproduce", "hislo.reporting.cli", "reproduce_app"),
+)
+#: (command name, module, attribute): top-level commands of the main job and studies.
+COMMANDS = (
+    ("run", "hislo.study.cli", "run_cmd"),
+    ("sweep", "hislo.study.cli", "sweep_cmd"),
+    ("optimise", "hislo.study.cli", "optimise_cmd"),
+)
 
-    app.add_typer(scenario_app, name="scenario")
-    app.add_typer(impact_app, name="impact")
-    app.add_typer(reproduce_app, name="reproduce")
-    from hislo.scenario.equipment_cli import equipment_app
-    app.add_typer(equipment_app, name="equipment")
-    # stage sub-applications (one line each; keep alphabetical):
-    from hislo.dumping.cli import dem_app; app.add_typer(dem_app, name="dem")  # noqa: E702
-    from hislo.study.cli import optimise_cmd, run_cmd, sweep_cmd
-    app.command("run")(run_cmd), app.command("sweep")(sweep_cmd)
-    app.command("optimise")(optimise_cmd)
-    from hislo.vibration.cli import vibration_app; app.add_typer(vibration_app, name="vibration")  # noqa: E702
-    from hislo.iso2631.cli import wbv_app
-    app.add_typer(wbv_app, name="wbv")
+
+def _mount() -> None:
+    """Mount each stage's sub-application and the main-job commands.
+
+    The stage CLI modules import their physics inside the commands, so this stays light.
+    """
+    import importlib
+
+    for name, module, attr in COMMANDS:
+        app.command(name)(getattr(importlib.import_module(module), attr))
+    for name, module, attr in SUB_APPS:
+        app.add_typer(getattr(importlib.import_module(module), attr), name=name)
 
 
 _mount()
