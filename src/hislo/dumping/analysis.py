@@ -56,6 +56,7 @@ class PassFigures:
     mf_peak_total_N: float
     mass_kg: float
     spilled_kg: float = 0.0
+    retained_in_dipper_kg: float = 0.0
 
 
 def moving_average(a: np.ndarray, window: int) -> np.ndarray:
@@ -150,7 +151,8 @@ def pass_figures(rec: PassRecord, scenario, settings: DumpSettings,
                        GRAVITY_M_S2 * in_body, float(np.max(mf_dyn)),
                        float(np.max(moving_average(mf_dyn + mf_static, 1))),
                        float(rec.masses_kg[rec.is_new].sum()),
-                       float(rec.scan["spilled_kg"][-1]) if "spilled_kg" in rec.scan else 0.0)
+                       float(rec.scan["spilled_kg"][-1]) if "spilled_kg" in rec.scan else 0.0,
+                       float(rec.scan["in_dipper_kg"][-1]))
 
 
 def force_history(records: list[PassRecord], scenario, settings: DumpSettings,

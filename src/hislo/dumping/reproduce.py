@@ -111,7 +111,12 @@ def comparison_rows(results: dict[float, DumpResult]) -> dict[str, list]:
              f"the thesis's eps = 1.28 s; momentum flux m v / T scales with 1/T, and the same "
              f"model fed with the DEM's own discharge gives {f1.mf_peak_dynamic_N / 1e3:.0f} kN"),
             ("pass2_peak_kN", f2.peak_dynamic_N / 1e3, th and th[3], mf_p2, f2.mf_peak_dynamic_N / 1e3,
-             "as pass 1 (discharge duration); the pile of pass 1 under the dipper shortens the fall"),
+             "as pass 1 (discharge duration); the pile of pass 1 under the dipper shortens the "
+             f"fall; {f2.spilled_kg / 1e3:.1f} t of the two passes rolled off the heap onto the "
+             f"ground" + (f" and {f2.retained_in_dipper_kg / 1e3:.1f} t stayed on the open door: "
+                          "the heap reaches the door tip, the stream is choked and the "
+                          "free-fall momentum flux of its discharge no longer applies"
+                          if f2.retained_in_dipper_kg > 0.01 * f2.mass_kg else "")),
             ("static_load_kN", f1.static_after_N / 1e3, th and th[2], weight_kN, weight_kN,
              f"the thesis's 438 kN is half the weight of 100 short tons (90,718.5 kg x 9.81 = "
              f"{weight_kN:.0f} kN); the DEM load at rest equals the weight"),
