@@ -8,7 +8,9 @@ What is asserted, with its source:
 - the reference columns of tables_6_3_to_6_5 / 6_6_6_7 / dem_timeline are written exactly;
 - pass 2 is cushioned (peak below pass 1's) at both heights (Table 6.5: 8.2-10.5 %);
 - the pass-1 peak falls with the height (Table 6.3: 838 -> 692 kN);
-- each dynamic peak is within 25 % of the momentum flux of the same DEM discharge.
+- each pass-1 dynamic peak is within 25 % of the momentum flux of the same DEM discharge
+  (pass 2 only at 7.33 m: at 4.90 m the heap reaches the open door and the stream is
+  choked, docs/dumping.md).
 """
 
 import csv
@@ -61,6 +63,8 @@ def test_cushioning_and_height_trend(thesis_runs):
 def test_dem_peaks_follow_momentum_flux_of_their_discharge(thesis_runs):
     out, _, _ = thesis_runs
     for r in csv.DictReader(open(out / "dem_comparison.csv")):
-        if r["quantity"] in ("pass1_peak_kN", "pass2_peak_kN"):
+        free_fall = r["quantity"] == "pass1_peak_kN" or (
+            r["quantity"] == "pass2_peak_kN" and float(r["dumping_distance_Ht_m"]) > 7)
+        if free_fall:
             assert float(r["hislo_dem"]) == pytest.approx(float(r["momentum_flux_dem_discharge"]),
                                                           rel=0.25)
