@@ -33,12 +33,14 @@ def load_bed(path: str) -> tuple[np.ndarray, np.ndarray]:
     return data[:, 1:4].copy(), data[:, 4].copy()
 
 
-def build(pos, rad, threads: int | None, steps_per_call: int, record_every: int = 1000):
+def build(pos, rad, threads: int | None, steps_per_call: int, record_every: int = 1000,
+          thread_wait: str = "passive"):
     """The slump case as a :class:`hislo.dem.DemSystem` (README: walls, contact law, dt)."""
     from hislo.dem import DemSettings, DemSystem, LinearMaterial
 
     settings = DemSettings(dt_s=5.0e-5, gravity_m_s2=(0.0, 0.0, -9.81), skin_m=0.03,
                            record_every=record_every, n_threads=threads, verbose=False,
+                           thread_wait=thread_wait,
                            steps_per_call=steps_per_call, no_tension=NO_TENSION)
     sim = DemSystem(settings)
     sim.add_material(LinearMaterial("rock", density_kg_m3=2739.0, kn_N_m=5.0e7, kt_N_m=3.0e7,
@@ -51,10 +53,10 @@ def build(pos, rad, threads: int | None, steps_per_call: int, record_every: int 
     return sim
 
 
-def run(bed: str, steps: int, threads: int | None) -> dict:
+def run(bed: str, steps: int, threads: int | None, thread_wait: str = "passive") -> dict:
     """Run the case; returns the figures of the README's "What a run reports"."""
     pos, rad = load_bed(bed)
-    sim = build(pos, rad, threads, steps_per_call=max(steps, 1))
+    sim = build(pos, rad, threads, steps_per_call=max(steps, 1), thread_wait=thread_wait)
     t0 = time.perf_counter()
     sim.initialise()  # compiles (or loads the cache) and evaluates the first forces
     t_init = time.perf_counter() - t0
@@ -74,6 +76,7 @@ def run(bed: str, steps: int, threads: int | None) -> dict:
         "n_particles": int(len(rad)),
         "steps": int(steps),
         "threads": int(numba.get_num_threads()),
+        "thread_wait": thread_wait,
         "loop_s": loop,
         "loop_cpu_s": loop_cpu,
         "init_s": t_init,
@@ -94,9 +97,11 @@ def main(argv=None) -> int:
     ap.add_argument("--bed", required=True, help="bed CSV (id, x_m, y_m, z_m, radius_m)")
     ap.add_argument("--steps", type=int, default=10000, help="time steps (dt = 5e-5 s)")
     ap.add_argument("--threads", type=int, default=None, help="numba threads (default all)")
+    ap.add_argument("--thread-wait", choices=("passive", "active"), default="passive",
+                    help="OpenMP wait policy of the worker threads (active: dedicated cores)")
     ap.add_argument("--json", action="store_true", help="print one JSON line")
     args = ap.parse_args(argv)
-    out = run(args.bed, args.steps, args.threads)
+    out = run(args.bed, args.steps, args.threads, args.thread_wait)
     if args.json:
         print(json.dumps(out))
     else:

@@ -45,6 +45,9 @@ class DemSettings(BaseModel):
     steps_per_call: int = Field(1000, ge=1, description="steps per kernel call")
     thread_wait: Literal["passive", "active"] = Field(
         "passive", description="OpenMP wait policy of idle worker threads (set before the "
-                               "first parallel run of the process)")
+                               "first parallel run of the process): 'active' spins, 1.5x "
+                               "faster on dedicated free cores (13.7 against 9.3 M "
+                               "particle-steps/s on 2 idle cores) but many times slower "
+                               "when other processes compete for the cores")
     backend: str = "numba"
     verbose: bool = True
