@@ -60,24 +60,20 @@ _mount()
 
 
 def main(argv: list[str] | None = None) -> None:
-    """Entry point of the ``hislo`` console script."""
+    """Entry point of the ``hislo`` console script.
+
+    Usage errors (unknown command or option) are printed by click with the usage line and
+    exit 2; a :class:`HisloError` from a command prints its message and exits 2; neither
+    shows a traceback.
+    """
     try:
-        app(args=argv, standalone_mode=False)
+        app(args=argv, prog_name="hislo")
+    except SystemExit as exc:  # click ends every run with sys.exit; success returns
+        if exc.code not in (0, None):
+            raise
     except HisloError as exc:
         console.print(f"[bold red]error:[/] {exc}", highlight=False)
         sys.exit(2)
-    except typer.Exit as exc:
-        sys.exit(exc.exit_code)
-    except typer.Abort:
-        console.print("aborted")
-        sys.exit(130)
-    except Exception as exc:  # click usage errors
-        import click
-
-        if isinstance(exc, click.ClickException):
-            exc.show()
-            sys.exit(exc.exit_code)
-        raise
 
 
 if __name__ == "__main__":  # pragma: no cover

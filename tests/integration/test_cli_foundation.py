@@ -87,3 +87,10 @@ def test_readme_test_command_is_what_ci_runs():
     blocks = [b.split("\n", 1)[1].strip() for b in quick.split("```")[1::2]]
     assert len(blocks) == 2
     assert blocks[1] in (root / ".ci" / "run").read_text()
+
+
+def test_usage_errors_exit_2_without_traceback():
+    out = subprocess.run([sys.executable, "-m", "hislo.cli", "rnu"], capture_output=True,
+                         text=True)
+    assert out.returncode == 2
+    assert "No such command" in out.stderr and "Traceback" not in out.stderr
