@@ -53,10 +53,6 @@ class StageUnavailable(HisloError):
             f"{STAGES[max(0, STAGES.index(stage) - 1)]}) or install the missing part")
 
 
-_STAGE_FALLBACK = {"response": "hislo.vibration.response"}
-"""Submodule that defines a stage's function when its package does not re-export it."""
-
-
 def stage_function(stage: str):
     """The callable that implements ``stage`` (raises :class:`StageUnavailable`)."""
     module, func, _ = _STAGE_MODULES[stage]
@@ -65,11 +61,6 @@ def stage_function(stage: str):
     except ImportError as exc:
         raise StageUnavailable(stage, f"cannot import {module} ({exc})") from None
     fn = getattr(mod, func, None)
-    if fn is None and stage in _STAGE_FALLBACK:
-        try:
-            fn = getattr(importlib.import_module(_STAGE_FALLBACK[stage]), func, None)
-        except ImportError:
-            fn = None
     if fn is None:
         raise StageUnavailable(stage, f"{module} has no {func}()")
     return fn
