@@ -10,7 +10,6 @@ whatever stage is missing.
 import re
 import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -57,7 +56,6 @@ def _check_page(page: Path, tmp_path: Path, summary: dict) -> None:
 
 
 def test_rendered_report_in_browser(tmp_path):
-    sys.path.insert(0, str(Path(__file__).parents[1] / "unit" / "study"))
     from report_case import build_report_case
 
     case, comparison, no_cushion, opt, tables, summary = build_report_case()

@@ -2,16 +2,13 @@
 
 import base64
 import re
-import sys
-from pathlib import Path
 
 import pytest
 
 from hislo.pipeline import report_html
 from hislo.reporting.report import FIGURES, make_figures
 
-sys.path.insert(0, str(Path(__file__).parent))
-from report_case import build_report_case  # noqa: E402
+from report_case import build_report_case
 
 
 @pytest.fixture(scope="module")
