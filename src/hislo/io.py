@@ -36,6 +36,21 @@ def write_text_atomic(path: str | os.PathLike, text: str) -> Path:
     return write_bytes_atomic(path, text.encode("utf-8"))
 
 
+def png_bytes(fig, dpi: int = 110, tight: bool = False) -> bytes:
+    """Render a matplotlib figure as PNG bytes and close it."""
+    import matplotlib.pyplot as plt
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi, **({"bbox_inches": "tight"} if tight else {}))
+    plt.close(fig)
+    return buf.getvalue()
+
+
+def write_png_atomic(path: str | os.PathLike, fig, dpi: int = 110, tight: bool = False) -> Path:
+    """Write a matplotlib figure as a PNG file, atomically, and close it."""
+    return write_bytes_atomic(path, png_bytes(fig, dpi, tight))
+
+
 def write_json_atomic(path: str | os.PathLike, obj: object) -> Path:
     """Write ``obj`` as indented JSON, atomically."""
     return write_text_atomic(path, json.dumps(obj, indent=2, default=_json_default) + "\n")

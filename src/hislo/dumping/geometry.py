@@ -380,6 +380,8 @@ def plot_side_view(path, body: PartMesh, dipper: DipperGeometry | None = None, *
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from hislo.io import write_png_atomic
+
     fig, axes = plt.subplots(1, 2, figsize=(12, 5), gridspec_kw={"width_ratios": [1.6, 1]})
     meshes = [(body, "0.35")]
     if dipper is not None:
@@ -413,9 +415,4 @@ def plot_side_view(path, body: PartMesh, dipper: DipperGeometry | None = None, *
         fig.suptitle(title)
     fig.tight_layout()
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp.png")
-    fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    tmp.replace(path)
-    return path
+    return write_png_atomic(path, fig, dpi=110)

@@ -221,6 +221,8 @@ def plot_thesis_figures(out_dir: Path, results: dict[float, DumpResult], tabs) -
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from hislo.io import write_png_atomic
+
     p, pc = tabs["passes"], tabs["percent"]
     h = np.array(p["dumping_distance_Ht_m"])
     files = []
@@ -245,9 +247,5 @@ def plot_thesis_figures(out_dir: Path, results: dict[float, DumpResult], tabs) -
         ax.legend(fontsize=8)
         fig.tight_layout()
         path = out_dir / name
-        tmp = path.with_name(path.name + ".tmp.png")
-        fig.savefig(tmp, dpi=110)
-        plt.close(fig)
-        tmp.replace(path)
-        files.append(path)
+        files.append(write_png_atomic(path, fig, dpi=110))
     return files

@@ -313,6 +313,8 @@ def plot_force_history(path: Path, res: DumpResult, scenario, settings: DumpSett
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from hislo.io import write_png_atomic
+
     h = res.history
     fig, ax = plt.subplots(figsize=(10, 4.5))
     from hislo.dumping.analysis import moving_average
@@ -333,12 +335,7 @@ def plot_force_history(path: Path, res: DumpResult, scenario, settings: DumpSett
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp.png")
-    fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    tmp.replace(path)
-    return path
+    return write_png_atomic(path, fig, dpi=110)
 
 
 def key_views(res: DumpResult, scenario, folder: Path) -> list[Path]:

@@ -56,18 +56,13 @@ def compute_cmd(
 
 
 def _plot(force, path: Path) -> None:
-    import io
-
     import matplotlib.pyplot as plt
 
-    from hislo.io import write_bytes_atomic
+    from hislo.io import write_png_atomic
 
     fig, ax = plt.subplots(figsize=(9, 4))
     force.plot(ax, label="total")
     ax.plot(force.time_s, force.vertical_dynamic_N / 1e3, lw=1, label="dynamic")
     ax.plot(force.time_s, force.static_N[:, 2] / 1e3, lw=1, ls="--", label="static (weight at rest)")
     ax.legend()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    write_bytes_atomic(path, buf.getvalue())
+    write_png_atomic(path, fig, dpi=110, tight=True)

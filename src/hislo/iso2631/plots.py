@@ -24,13 +24,9 @@ def _pyplot():
 
 
 def _save(fig, path) -> Path:
-    from hislo.io import write_bytes_atomic
-    import io
+    from hislo.io import write_png_atomic
 
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=120)
-    _pyplot().close(fig)
-    return write_bytes_atomic(path, buf.getvalue())
+    return write_png_atomic(path, fig, dpi=120)
 
 
 def weighted_record(accel_m_s2, fs_hz: float, weightings=SEAT_WEIGHTINGS,

@@ -11,7 +11,6 @@ headless-browser test reads it).
 from __future__ import annotations
 
 import base64
-import io
 import math
 from importlib import resources
 
@@ -32,12 +31,9 @@ def _new_figure(w: float = 8.0, h: float = 4.0, ncols: int = 1):
 
 
 def _png(fig) -> bytes:
-    import matplotlib.pyplot as plt
+    from hislo.io import png_bytes
 
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110)
-    plt.close(fig)
-    return buf.getvalue()
+    return png_bytes(fig, dpi=110)
 
 
 def figure_force(case, comparison: dict) -> bytes:

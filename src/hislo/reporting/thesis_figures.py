@@ -11,15 +11,9 @@ from hislo.reporting.thesis_math import SUB_PASSES, experiment_scenario
 
 
 def _save(fig, path: Path) -> Path:
-    from hislo.io import write_bytes_atomic
-    import io
+    from hislo.io import write_png_atomic
 
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
-    import matplotlib.pyplot as plt
-
-    plt.close(fig)
-    return write_bytes_atomic(path, buf.getvalue())
+    return write_png_atomic(path, fig, dpi=110, tight=True)
 
 
 def _plot_force(ax, force, label):

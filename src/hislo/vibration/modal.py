@@ -74,13 +74,9 @@ class Modes:
         fig.suptitle("Mode shapes: share of modal kinetic energy per degree of freedom")
         fig.tight_layout()
         if path is not None:
-            from hislo.io import write_bytes_atomic
-            import io as _io
+            from hislo.io import write_png_atomic
 
-            buf = _io.BytesIO()
-            fig.savefig(buf, format="png", dpi=120)
-            plt.close(fig)
-            return write_bytes_atomic(path, buf.getvalue())
+            return write_png_atomic(path, fig, dpi=120)
         return fig
 
 

@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hislo.io import write_bytes_atomic, write_csv_atomic
+from hislo.io import write_csv_atomic, write_png_atomic
 from hislo.vibration.calibrate import (LOAD, RMS_WINDOW_S, aouad_force, pass_rms,
                                        pass_weighted_rms, reference_table)
 
@@ -163,8 +163,6 @@ def tables_6_8_6_9(out_dir: Path, heights_m, impact_model="thesis-triangular",
 
 def figures_6_21_6_22(out_dir: Path, cols: dict) -> list[Path]:
     """Seat r.m.s. (Fig. 6.21) and % reduction against Aouad & Frimpong (Fig. 6.22), PNG."""
-    import io
-
     import matplotlib
 
     matplotlib.use("Agg")
@@ -193,10 +191,7 @@ def figures_6_21_6_22(out_dir: Path, cols: dict) -> list[Path]:
         ax.grid(True, alpha=0.3)
         ax.legend()
         fig.tight_layout()
-        buf = io.BytesIO()
-        fig.savefig(buf, format="png", dpi=120)
-        plt.close(fig)
-        paths.append(write_bytes_atomic(Path(out_dir) / name, buf.getvalue()))
+        paths.append(write_png_atomic(Path(out_dir) / name, fig, dpi=120))
     return paths
 
 
