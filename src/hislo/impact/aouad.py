@@ -14,7 +14,8 @@ from __future__ import annotations
 import numpy as np
 
 from hislo.errors import InputError
-from hislo.impact.base import floor_point, pass_infos, register_impact_model, schedule
+from hislo.impact.base import (first_sub_passes, floor_point, pass_infos,
+                               register_impact_model, schedule)
 from hislo.scenario.models import GRAVITY_M_S2
 from hislo.signals import ForceHistory
 
@@ -54,14 +55,12 @@ class AouadPoint:
         if not np.isfinite(pulse_width_s) or not 2 * dt <= pulse_width_s <= 10:
             raise InputError("pulse_width_s", pulse_width_s,
                              f"{2 * dt:g} s (two samples) to 10 s")
-        subs = [s for s in schedule(scenario) if s.start_s == min(
-            x.start_s for x in schedule(scenario) if x.pass_index == s.pass_index)]
+        full = schedule(scenario)
         dyn = np.zeros_like(time_s)
         static = np.zeros_like(time_s)
-        for s in subs:
+        for s in first_sub_passes(full):
             dyn += peak_force_N * pulse_shape((time_s - s.start_s) / pulse_width_s, shape)
             static += GRAVITY_M_S2 * scenario.shovel.payload_per_pass_kg * (time_s >= s.start_s)
-        full = schedule(scenario)
         infos = pass_infos(full, time_s, dyn, [peak_force_N] * scenario.plan.passes)
         return ForceHistory(time_s, static, dyn, self.name, floor_point(scenario), infos,
                             meta={"peak_force_N": peak_force_N, "pulse_width_s": pulse_width_s,

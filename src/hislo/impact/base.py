@@ -75,6 +75,15 @@ def schedule(scenario) -> list[SubPass]:
             for p in range(plan.passes) for j in range(n_sub)]
 
 
+def first_sub_passes(subs: list[SubPass]) -> list[SubPass]:
+    """The first sub-pass of every pass (where a pass's stream first touches the body)."""
+    firsts: dict[int, SubPass] = {}
+    for s in subs:
+        if s.pass_index not in firsts or s.start_s < firsts[s.pass_index].start_s:
+            firsts[s.pass_index] = s
+    return [firsts[p] for p in sorted(firsts)]
+
+
 def time_grid(scenario, sample_rate_hz: float, tail_s: float = 3.0) -> np.ndarray:
     """Uniform time grid from 0 to the end of the last sub-pass plus ``tail_s`` [s]."""
     if not np.isfinite(sample_rate_hz) or not 10.0 <= sample_rate_hz <= 1e6:

@@ -16,7 +16,8 @@ from __future__ import annotations
 import numpy as np
 
 from hislo.errors import InputError
-from hislo.impact.base import floor_point, pass_infos, register_impact_model, schedule
+from hislo.impact.base import (first_sub_passes, floor_point, pass_infos,
+                               register_impact_model, schedule)
 from hislo.scenario.models import GRAVITY_M_S2
 from hislo.signals import ForceHistory
 
@@ -46,10 +47,8 @@ class SingleLump:
         # δ' = 0 first at ωt = π − arctan((v/ω)/(W/k)), in (π/2, π)
         t_peak = (np.pi - np.arctan2(v / omega, w / k)) / omega
         subs = schedule(scenario)
-        firsts = [min((s for s in subs if s.pass_index == p), key=lambda s: s.start_s)
-                  for p in range(scenario.plan.passes)]
         dyn, static = np.zeros_like(time_s), np.zeros_like(time_s)
-        for s in firsts:
+        for s in first_sub_passes(subs):
             tau = time_s - s.start_s
             on = (tau >= 0) & (tau <= t_peak)
             delta = w / k * (1 - np.cos(omega * tau)) + v / omega * np.sin(omega * tau)

@@ -57,14 +57,15 @@ class MomentumFlux:
         subs = schedule(scenario)
         xp, yp = profiles.profile_points(scenario.plan)
         args = (subs, xp, yp, scenario, e, door_speed_m_s, cushioning)
-        dyn, mass, mdot, v, surface = _evaluate(time_s, *args)
-        static = GRAVITY_M_S2 * mass
-        # exact per-pass peaks: the grid plus every breakpoint of the profile (and just
-        # inside each sub-pass end), where a piecewise-linear ṁ times a falling v peaks
+        # evaluated on the grid plus every breakpoint of the profile (and just inside each
+        # sub-pass end), where a piecewise-linear ṁ times a falling v peaks: exact peaks
         extra = np.concatenate([s.start_s + s.duration_s * np.concatenate(
             [xp, xp[1:] - 1e-12]) for s in subs])
         t_all = np.concatenate([time_s, extra])
-        f_all = _evaluate(t_all, *args)[0]
+        f_all, mass, mdot, v, surface = _evaluate(t_all, *args)
+        n = time_s.size
+        dyn, mass, mdot, v, surface = f_all[:n], mass[:n], mdot[:n], v[:n], surface[:n]
+        static = GRAVITY_M_S2 * mass
         peaks = []
         for p in range(scenario.plan.passes):
             mine = [s for s in subs if s.pass_index == p]

@@ -45,9 +45,11 @@ def reproduce_thesis(out: Path, heights_m=None, skip_dem: bool = True,
     base = default_scenario()
     step = progress or (lambda msg: None)
     step("chapter 4 experiments and Tables 6.1-6.2 (eq. 3.32, every height and sub-pass count)")
-    paths, rows = write_math_tables(base, heights_m, out)
+    peaks = peak_table_kN(base, heights_m)
+    flux = peak_table_kN(base, heights_m, "momentum-flux")
+    paths, rows = write_math_tables(base, heights_m, out, peaks, flux)
     step("figures 6.1-6.10")
-    paths += _math_figures(base, heights_m, out)
+    paths += _math_figures(base, heights_m, out, peaks, flux)
     forces = None
     if not skip_dem:
         dem = _optional("hislo.dumping.reproduce")
@@ -68,9 +70,7 @@ def reproduce_thesis(out: Path, heights_m=None, skip_dem: bool = True,
     return paths
 
 
-def _math_figures(base, heights_m, out: Path) -> list[Path]:
-    peaks = peak_table_kN(base, heights_m)
-    flux = peak_table_kN(base, heights_m, "momentum-flux")
+def _math_figures(base, heights_m, out: Path, peaks, flux) -> list[Path]:
     paths = [figs.fig_6_1(base, heights_m, out), figs.fig_6_9(heights_m, peaks, flux, out),
              figs.fig_6_10(heights_m, percent_vs_first(peaks), out)]
     for number, h in enumerate(heights_m, start=2):

@@ -60,14 +60,19 @@ def _grid_columns(values: np.ndarray, heights_m, digits: int) -> dict[str, list]
     return cols
 
 
-def write_math_tables(base, heights_m, out: Path) -> tuple[list[Path], list[dict]]:
+def write_math_tables(base, heights_m, out: Path, peaks: np.ndarray | None = None,
+                      flux: np.ndarray | None = None) -> tuple[list[Path], list[dict]]:
     """Write Tables 4.2–4.8, 6.1, 6.2 (+ hislo's momentum-flux Table 6.1); return paths
-    and comparison rows (table, row, column, hislo, thesis)."""
+    and comparison rows (table, row, column, hislo, thesis).
+
+    ``peaks`` / ``flux``: the :func:`peak_table_kN` grids of eq. 3.32 and momentum-flux,
+    when the caller has computed them already.
+    """
     heights_m = list(heights_m)
     exp = experiments_table(base, heights_m)
-    peaks = peak_table_kN(base, heights_m)
+    peaks = peak_table_kN(base, heights_m) if peaks is None else peaks
     pct = percent_vs_first(peaks) if heights_m[0] == 7.33 else None
-    flux = peak_table_kN(base, heights_m, "momentum-flux")
+    flux = peak_table_kN(base, heights_m, "momentum-flux") if flux is None else flux
     paths = [write_csv_atomic(out / "tables_4_2_to_4_8_experiments.csv", exp, digits=6),
              write_csv_atomic(out / "table_6_1_math_peak_force_kN.csv",
                               _grid_columns(peaks, heights_m, 1)),
