@@ -34,6 +34,42 @@ def _particles(system, a: dict) -> None:
     a["ws_h"] = np.zeros((n, maxw, 3))
 
 
+def append_particles(system, batch) -> None:
+    """Append the spheres of ``batch`` to the arrays of an initialised system.
+
+    The existing particles keep their (sorted) rows, their pair list with its tangential
+    histories and their wall-contact slots; the new particles are appended at the end
+    with public ids after the existing ones, empty pair rows and free wall slots (no
+    history). The caller then rebuilds the lists (a setup kernel call), which carries
+    every existing pair's history over to the new list.
+    """
+    a = system.a
+    names = list(system.materials)
+    n_old, k = a["x"].shape[0], len(batch.radii)
+    m = names.index(batch.material)
+    dens = system.materials[batch.material].density_kg_m3
+    mass = dens * 4.0 / 3.0 * np.pi * batch.radii ** 3
+    new = {"x": batch.positions, "v": batch.velocities, "w": batch.omegas,
+           "rad": batch.radii, "mat": np.full(k, m, I32), "mass": mass, "invm": 1.0 / mass,
+           "invI": 1.0 / (0.4 * mass * batch.radii ** 2), "f": np.zeros((k, 3)),
+           "tq": np.zeros((k, 3)), "pid": np.arange(n_old, n_old + k, dtype=I64),
+           "xref": batch.positions,
+           "ws_wall": np.full((k, a["ws_wall"].shape[1]), -1, I32),
+           "ws_cp": np.zeros((k,) + a["ws_cp"].shape[1:]),
+           "ws_h": np.zeros((k,) + a["ws_h"].shape[1:]),
+           "pflag": np.zeros(k, I64)}
+    for key, rows in new.items():
+        a[key] = np.ascontiguousarray(np.concatenate([a[key], rows.astype(a[key].dtype)]))
+    for key in ("prow", "rrow", "orow", "crow"):  # CSR rows: empty rows for the new ones
+        a[key] = np.ascontiguousarray(np.concatenate([a[key], np.full(k, a[key][n_old], I64)]))
+    n = n_old + k
+    if a["ctri"].shape[0] < n + 1024 and a["tri_v"].shape[0]:
+        cap = a["ctri"].shape[0]
+        allocate_candidates(a, max(cap, n + 1024))
+    if a["pnbr"].shape[0] < 4 * n + 1024:
+        allocate_pairs(a, n, 4 * n + 1024, system.settings.rolling)
+
+
 def allocate_pairs(a: dict, n: int, cap: int, rolling: bool) -> None:
     """(Re)allocate the pair-list arrays with room for ``cap`` pairs, keeping contents."""
     old = {k: a.get(k) for k in ("pnbr", "phist")}

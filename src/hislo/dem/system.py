@@ -57,6 +57,27 @@ class _Slots:
     ref: list[np.ndarray] = field(default_factory=list)
 
 
+def _validated_batch(positions_m, radii_m, material, velocities_m_s,
+                     angular_velocities_rad_s) -> _ParticleBatch:
+    """Particle inputs as arrays, checked (finite values, positive radii)."""
+    pos = np.asarray(positions_m, float).reshape(-1, 3)
+    n = pos.shape[0]
+    rad = np.broadcast_to(np.asarray(radii_m, float), (n,)).copy()
+    vel = np.zeros((n, 3)) if velocities_m_s is None else \
+        np.broadcast_to(np.asarray(velocities_m_s, float), (n, 3)).copy()
+    om = np.zeros((n, 3)) if angular_velocities_rad_s is None else \
+        np.broadcast_to(np.asarray(angular_velocities_rad_s, float), (n, 3)).copy()
+    for name, arr in (("positions_m", pos), ("radii_m", rad), ("velocities_m_s", vel),
+                      ("angular_velocities_rad_s", om)):
+        bad = np.flatnonzero(~np.isfinite(arr).reshape(n, -1).all(axis=1))
+        if bad.size:
+            raise InputError(f"{name}[{bad[0]}]", arr[bad[0]].tolist(), "finite numbers")
+    if np.any(rad <= 0):
+        i = int(np.flatnonzero(rad <= 0)[0])
+        raise InputError(f"radii_m[{i}]", float(rad[i]), "> 0 m")
+    return _ParticleBatch(pos.copy(), rad, material, vel, om)
+
+
 class DemSystem:
     """A soft-sphere DEM simulation.
 
@@ -118,25 +139,54 @@ class DemSystem:
 
     def add_particles(self, positions_m, radii_m, material: str, velocities_m_s=None,
                       angular_velocities_rad_s=None) -> None:
-        """Add spheres: centres (n,3) [m], radii (n,) or scalar [m], one material."""
-        self._require_configuring("add_particles")
+        """Add spheres: centres (n,3) [m], radii (n,) or scalar [m], one material.
+
+        Allowed before and after :meth:`initialise`. After it (a second load poured onto a
+        settled bed, say), the new spheres start with no contact history; the existing
+        spheres keep their state, the forces of the last step and the tangential
+        histories of their pair and wall contacts; the neighbour lists are rebuilt at
+        once and the new spheres' forces evaluated (weight, contacts among themselves and
+        with walls; no time passes). A run with spheres added where they touch nothing
+        continues as one built with them from the start (to the summation order of the
+        re-sorted lists). Spheres added in contact with existing ones: that contact acts
+        on the new sphere from the insertion, on the old one from the next step.
+        The time step is checked again (smaller spheres shorten the contact period) and
+        the new centres must lie inside the domain. Materials cannot be added after
+        ``initialise`` (the pair table is built then): use one registered before.
+        """
         self._material_index(material)
-        pos = np.asarray(positions_m, float).reshape(-1, 3)
-        n = pos.shape[0]
-        rad = np.broadcast_to(np.asarray(radii_m, float), (n,)).copy()
-        vel = np.zeros((n, 3)) if velocities_m_s is None else \
-            np.broadcast_to(np.asarray(velocities_m_s, float), (n, 3)).copy()
-        om = np.zeros((n, 3)) if angular_velocities_rad_s is None else \
-            np.broadcast_to(np.asarray(angular_velocities_rad_s, float), (n, 3)).copy()
-        for name, arr in (("positions_m", pos), ("radii_m", rad), ("velocities_m_s", vel),
-                          ("angular_velocities_rad_s", om)):
-            bad = np.flatnonzero(~np.isfinite(arr).reshape(n, -1).all(axis=1))
-            if bad.size:
-                raise InputError(f"{name}[{bad[0]}]", arr[bad[0]].tolist(), "finite numbers")
-        if np.any(rad <= 0):
-            i = int(np.flatnonzero(rad <= 0)[0])
-            raise InputError(f"radii_m[{i}]", float(rad[i]), "> 0 m")
-        self._batches.append(_ParticleBatch(pos.copy(), rad, material, vel, om))
+        batch = _validated_batch(positions_m, radii_m, material, velocities_m_s,
+                                 angular_velocities_rad_s)
+        if not self._initialised:
+            self._batches.append(batch)
+            return
+        from hislo.dem.build import append_particles
+
+        lo = np.asarray(self.settings.domain_min_m, float)
+        hi = np.asarray(self.settings.domain_max_m, float)
+        out = np.flatnonzero(np.any((batch.positions < lo) | (batch.positions > hi), axis=1))
+        if out.size:
+            raise InputError(f"positions_m[{out[0]}]", batch.positions[out[0]].tolist(),
+                             f"inside the domain {lo.tolist()} .. {hi.tolist()} m")
+        saved, period = dict(self.a), self.contact_period_s
+        n_old = self.n_particles
+        f_old, tq_old = self._public("f"), self._public("tq")
+        append_particles(self, batch)
+        try:
+            self._check_time_step()
+        except InputError:
+            self.a, self.contact_period_s = saved, period  # the system is left as it was
+            raise
+        self._batches.append(batch)
+        self.backend.prepare(self)  # a device backend re-uploads the enlarged arrays
+        self._run_kernel(0, L.STATUS_OK, setup=True)  # rebuild lists, evaluate forces
+        # The existing particles keep the forces of the last step: velocity Verlet
+        # evaluated them with the half-step velocities, so re-evaluating them now would
+        # change the damping and friction terms and the run would not continue exactly.
+        pid = self.a["pid"]
+        old = pid < n_old
+        self.a["f"][old] = f_old[pid[old]]
+        self.a["tq"][old] = tq_old[pid[old]]
 
     def add_plane(self, name: str, point_m, normal, material: str) -> None:
         """An infinite fixed plane through ``point_m`` whose ``normal`` points to the particles."""
