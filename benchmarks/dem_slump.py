@@ -34,7 +34,7 @@ def load_bed(path: str) -> tuple[np.ndarray, np.ndarray]:
 
 
 def build(pos, rad, threads: int | None, steps_per_call: int, record_every: int = 1000,
-          thread_wait: str = "passive"):
+          thread_wait: str = "bounded"):
     """The slump case as a :class:`hislo.dem.DemSystem` (README: walls, contact law, dt)."""
     from hislo.dem import DemSettings, DemSystem, LinearMaterial
 
@@ -53,10 +53,10 @@ def build(pos, rad, threads: int | None, steps_per_call: int, record_every: int 
     return sim
 
 
-def run(bed: str, steps: int, threads: int | None, thread_wait: str = "passive") -> dict:
+def run(bed: str, steps: int, threads: int | None, thread_wait: str = "bounded") -> dict:
     """Run the case; returns the figures of the README's "What a run reports"."""
     pos, rad = load_bed(bed)
-    sim = build(pos, rad, threads, steps_per_call=max(steps, 1), thread_wait=thread_wait)
+    sim = build(pos, rad, threads, steps_per_call=1000, thread_wait=thread_wait)
     t0 = time.perf_counter()
     sim.initialise()  # compiles (or loads the cache) and evaluates the first forces
     t_init = time.perf_counter() - t0
@@ -76,6 +76,7 @@ def run(bed: str, steps: int, threads: int | None, thread_wait: str = "passive")
         "n_particles": int(len(rad)),
         "steps": int(steps),
         "threads": int(numba.get_num_threads()),
+        "threads_per_call": sim.backend.chooser.history,
         "thread_wait": thread_wait,
         "loop_s": loop,
         "loop_cpu_s": loop_cpu,
@@ -96,9 +97,10 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--bed", required=True, help="bed CSV (id, x_m, y_m, z_m, radius_m)")
     ap.add_argument("--steps", type=int, default=10000, help="time steps (dt = 5e-5 s)")
-    ap.add_argument("--threads", type=int, default=None, help="numba threads (default all)")
-    ap.add_argument("--thread-wait", choices=("passive", "active"), default="passive",
-                    help="OpenMP wait policy of the worker threads (active: dedicated cores)")
+    ap.add_argument("--threads", type=int, default=None,
+                    help="numba threads (default: chosen per 1000 steps from the free cores)")
+    ap.add_argument("--thread-wait", choices=("bounded", "passive", "active"),
+                    default="bounded", help="OpenMP wait of idle worker threads")
     ap.add_argument("--json", action="store_true", help="print one JSON line")
     args = ap.parse_args(argv)
     out = run(args.bed, args.steps, args.threads, args.thread_wait)

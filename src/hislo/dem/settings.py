@@ -33,7 +33,10 @@ class DemSettings(BaseModel):
     max_dt_fraction: float = Field(0.1, gt=0.0, le=1.0)
     reference_speed_m_s: float = Field(10.0, gt=0.0,
                                        description="impact speed for the Hertz time-step check")
-    n_threads: int | None = Field(None, ge=1, description="numba threads (default: all)")
+    n_threads: int | None = Field(None, ge=1,
+                                  description="numba threads; default: chosen before every "
+                                              "kernel call from the cores other processes "
+                                              "leave free (hislo.dem.backends.threads)")
     n_chunks: int = Field(16, ge=1, le=4096,
                           description="fixed particle chunks: results independent of threads")
     max_wall_contacts: int = Field(6, ge=1, le=30,
@@ -43,11 +46,12 @@ class DemSettings(BaseModel):
                                        description="a wall contact continues (keeps its "
                                                    "history) if its point moved < f x radius")
     steps_per_call: int = Field(1000, ge=1, description="steps per kernel call")
-    thread_wait: Literal["passive", "active"] = Field(
-        "passive", description="OpenMP wait policy of idle worker threads (set before the "
-                               "first parallel run of the process): 'active' spins, 1.5x "
-                               "faster on dedicated free cores (13.7 against 9.3 M "
-                               "particle-steps/s on 2 idle cores) but many times slower "
-                               "when other processes compete for the cores")
+    thread_wait: Literal["bounded", "passive", "active"] = Field(
+        "bounded", description="OpenMP wait of idle worker threads (set before the first "
+                               "parallel run of the process; OMP_WAIT_POLICY / "
+                               "GOMP_SPINCOUNT in the environment win): 'bounded' spins "
+                               "~30,000 iterations then sleeps, 'passive' sleeps at once "
+                               "(1.6x slower on free cores), 'active' spins for ever "
+                               "(collapses when another process wants the cores)")
     backend: str = "numba"
     verbose: bool = True

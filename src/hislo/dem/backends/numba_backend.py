@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-import os
-
 import numpy as np
 
 from hislo.dem.backends import layout as L
+from hislo.dem.backends.threads import ThreadChooser, configure_openmp
 from hislo.dem.build import allocate_candidates, allocate_pairs
 
 # argument order of numba_cpu.run_steps (before poses) and after
@@ -23,22 +22,25 @@ class NumbaBackend:
 
     name = "numba"
 
+    def __init__(self):
+        self.chooser = None
+
     def prepare(self, system) -> None:
-        # Worker threads that sleep at once instead of spinning between the two parallel
-        # loops of every step: on a machine shared by more processes than cores, spinning
-        # made 2 threads 6x slower than 1 (BENCHMARKS.md). Read by the OpenMP runtime when
-        # numba first starts its threads; a value set by the user is kept.
-        os.environ.setdefault("OMP_WAIT_POLICY", system.settings.thread_wait.upper())
+        # bounded spinning of idle workers and the thread count per call: threads.py
+        configure_openmp(system.settings.thread_wait)
         import numba
 
-        n = system.settings.n_threads
-        if n is not None:
-            numba.set_num_threads(min(n, numba.config.NUMBA_NUM_THREADS))
+        if self.chooser is None:
+            self.chooser = ThreadChooser(system.settings.n_threads,
+                                         numba.config.NUMBA_NUM_THREADS)
 
     def run(self, system, poses: np.ndarray, n_steps: int, setup: bool) -> tuple[int, int]:
         from hislo.dem.backends.numba_cpu import MODE_RESUME, MODE_RUN, MODE_SETUP, run_steps
 
+        import numba
+
         self.prepare(system)
+        numba.set_num_threads(self.chooser.threads())
         a = system.a
         every = int(a["ip"][L.IP_RECORD_EVERY])
         nrec = n_steps // every + 2

@@ -70,15 +70,30 @@ from hislo.dem.backends.layout import (
 )
 
 
+# Floating-point flags of the force and integration kernels: fused multiply-add
+# ("contract"), reciprocal instead of division ("arcp") and sign-of-zero freedom ("nsz").
+# Not "nnan"/"ninf": the guards test for NaN. Results stay deterministic and independent of
+# the thread count (the flags change the compiled code, not the order of sums).
+FAST_MATH = {"contract", "arcp", "nsz"}
+
+
 # --------------------------------------------------------------------------- helpers
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def _permute_rows(a, perm, tmp):
-    """a[:] = a[perm] through the scratch ``tmp`` (same shape as ``a``)."""
+    """a[:] = a[perm] through the scratch ``tmp`` (C-contiguous, same shape as ``a``)."""
     n = perm.shape[0]
-    for i in range(n):
-        tmp[i] = a[perm[i]]
-    for i in range(n):
-        a[i] = tmp[i]
+    if n == 0:
+        return
+    a2 = a.reshape((n, a.size // n))
+    t2 = tmp.reshape((n, a.size // n))
+    m = a2.shape[1]
+    for i in prange(n):
+        p = perm[i]
+        for k in range(m):
+            t2[i, k] = a2[p, k]
+    for i in prange(n):
+        for k in range(m):
+            a2[i, k] = t2[i, k]
 
 
 @njit(cache=True)
@@ -139,26 +154,25 @@ def _half_stencil():
 
 
 @njit(cache=True, parallel=True)
-def _scan_pairs(x, rad, skin, order, cstart, cell, dims, sten, counts, prow, pnbr, fill):
+def _scan_pairs(xs, rs, skin, cstart, cell, dims, sten, counts, prow, pnbr, fill):
     """Count (``fill=False``) or write (``fill=True``) the half pair list.
 
-    ``order[i]`` is the current index of the particle that will have new index ``i``.
-    Written indices are new indices.
+    ``xs``/``rs`` are the centres and radii already in the new (cell-sorted) order, so the
+    particles of a cell are contiguous in memory; ``cell[i]`` is the cell of new index i.
     """
-    n = order.shape[0]
+    n = xs.shape[0]
     nxy = dims[0] * dims[1]
     for i in prange(n):
-        oi = order[i]
-        c = cell[oi]
+        c = cell[i]
         cz = c // nxy
         cy = (c - cz * nxy) // dims[0]
         cx = c - cz * nxy - cy * dims[0]
         cnt = 0
         pos = prow[i] if fill else 0
-        xi0 = x[oi, 0]
-        xi1 = x[oi, 1]
-        xi2 = x[oi, 2]
-        ri = rad[oi] + skin
+        xi0 = xs[i, 0]
+        xi1 = xs[i, 1]
+        xi2 = xs[i, 2]
+        ri = rs[i] + skin
         for s in range(14):
             if s == 0:
                 nc = c
@@ -172,11 +186,10 @@ def _scan_pairs(x, rad, skin, order, cstart, cell, dims, sten, counts, prow, pnb
                 nc = ax + ay * dims[0] + az * nxy
                 j0 = cstart[nc]
             for j in range(j0, cstart[nc + 1]):
-                oj = order[j]
-                dx = xi0 - x[oj, 0]
-                dy = xi1 - x[oj, 1]
-                dz = xi2 - x[oj, 2]
-                cut = ri + rad[oj]
+                dx = xi0 - xs[j, 0]
+                dy = xi1 - xs[j, 1]
+                dz = xi2 - xs[j, 2]
+                cut = ri + rs[j]
                 if dx * dx + dy * dy + dz * dz < cut * cut:
                     if fill:
                         pnbr[pos] = j
@@ -322,9 +335,20 @@ def rebuild(x, v, w, f, tq, rad, mass, invm, invI, mat, pid, xref, ws_wall, ws_c
         order[fillp[c]] = i
         fillp[c] += 1
     sten = _half_stencil()
+    # centres, radii and cells in the new order: the scans read contiguous memory
+    xs = np.empty((n, 3))
+    rs = np.empty(n)
+    scell = np.empty(n, np.int64)
+    for i in range(n):
+        oi = order[i]
+        xs[i, 0] = x[oi, 0]
+        xs[i, 1] = x[oi, 1]
+        xs[i, 2] = x[oi, 2]
+        rs[i] = rad[oi]
+        scell[i] = cell[oi]
     counts = np.empty(n, np.int64)
     newrow = np.zeros(n + 1, np.int64)
-    _scan_pairs(x, rad, skin, order, cstart, cell, dims, sten, counts, newrow, pnbr, False)
+    _scan_pairs(xs, rs, skin, cstart, scell, dims, sten, counts, newrow, pnbr, False)
     for i in range(n):
         newrow[i + 1] = newrow[i] + counts[i]
     ntri = tri_v.shape[0]
@@ -353,7 +377,7 @@ def rebuild(x, v, w, f, tq, rad, mass, invm, invI, mat, pid, xref, ws_wall, ws_c
     # new pair list (written in new indices; positions read through ``order``)
     for i in range(n + 1):
         prow[i] = newrow[i]
-    _scan_pairs(x, rad, skin, order, cstart, cell, dims, sten, counts, prow, pnbr, True)
+    _scan_pairs(xs, rs, skin, cstart, scell, dims, sten, counts, prow, pnbr, True)
     _carry_histories(prow, pnbr, phist, orow, onbr, ohist, order)
     if ntri > 0:
         for i in range(n + 1):
@@ -401,7 +425,7 @@ def rebuild(x, v, w, f, tq, rad, mass, invm, invI, mat, pid, xref, ws_wall, ws_c
 
 
 # --------------------------------------------------------------------------- forces
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, fastmath=FAST_MATH)
 def pair_pass(x, v, w, f, tq, rad, mass, mat, prow, pnbr, phist, pF, pT, pR, pflag, ptab,
               ip, fp, update_hist):
     """Contact force of every listed pair (i, j), stored per pair (force on i, n x F_t).
@@ -582,7 +606,7 @@ def _match_slot(ws_wall, ws_cp, i, maxw, wall, qx, qy, qz, lim2, used):
     return best
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, fastmath=FAST_MATH)
 def particle_pass(x, v, w, f, tq, rad, mass, invm, invI, mat, xref, ws_wall, ws_cp, ws_h,
                   prow, pF, pT, pR, rrow, ridx, pflag, crow, ctri,
                   pl_p, pl_n, pl_mat, pl_slot, vw, tri_v, tri_e, e_v, tri_mesh, tri_part,
@@ -885,7 +909,7 @@ def particle_pass(x, v, w, f, tq, rad, mass, invm, invI, mat, xref, ws_wall, ws_
         dchunk[c] = dmax2
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, fastmath=FAST_MATH)
 def kick_drift(x, v, w, f, tq, invm, invI, xref, fp, dchunk):
     """Start a step: v += dt/2 F/m, omega += dt/2 T/I, x += dt v; chunk max displacement²."""
     n = x.shape[0]
