@@ -157,11 +157,17 @@ def _walls(system, a: dict) -> None:
         a["mesh_pose"][m, L.POSE_R:L.POSE_R + 9] = np.eye(3).reshape(9)
     a["vw"] = a["vref"].copy()
     if nm:
-        from hislo.dem.backends.numba_cpu import apply_poses
-
-        apply_poses(pose0, a["vref"], a["vw"], a["vmesh"], a["mesh_pose"], a["mesh_moving"],
-                    a["mesh_ref"], a["mesh_slot"], a["slot_ref"], a["slot_mesh"])
+        place_meshes(a, pose0)
     a["vreb"] = a["vw"].copy()
+
+
+def place_meshes(a: dict, pose_row: np.ndarray) -> None:
+    """Put the moving meshes at the pose ``pose_row`` (n_mesh, 21): vertices, poses and
+    torque reference points (the kernels do the same at every step)."""
+    from hislo.dem.backends.numba_cpu import apply_poses
+
+    apply_poses(np.ascontiguousarray(pose_row), a["vref"], a["vw"], a["vmesh"], a["mesh_pose"],
+                a["mesh_moving"], a["mesh_ref"], a["mesh_slot"], a["slot_ref"], a["slot_mesh"])
 
 
 def _parameters(system, a: dict) -> None:

@@ -250,6 +250,32 @@ class DemSystem:
                                   np.asarray(torque_reference_m, float).reshape(3)))
         return wm
 
+    def set_motion(self, name: str, motion: Motion) -> None:
+        """Replace the prescribed motion of a moving mesh, before or after ``initialise``.
+
+        After it, the mesh is put at once at the new motion's pose for the current time
+        (the neighbour lists are rebuilt at the next step, because the mesh moved) and
+        follows the new motion from the next step on: a dipper door closed again for the
+        next pass, say. A jump of the pose is the caller's responsibility (the mesh
+        passes through whatever lies between the two poses). A fixed mesh stays fixed and
+        a moving one moving (the kernels treat the two apart).
+        """
+        names = [m.name for m in self._meshes]
+        if name not in names:
+            raise InputError("mesh", name, did_you_mean(name, names))
+        if not isinstance(motion, Motion):
+            raise InputError(f"{name}.motion", type(motion).__name__, "Fixed, Translation or Rotation")
+        mesh = self._meshes[names.index(name)]
+        if self._initialised and bool(motion.moving) != bool(mesh.motion.moving):
+            raise InputError(f"{name}.motion", type(motion).__name__,
+                             "a moving motion for a moving mesh, Fixed for a fixed one "
+                             "(after initialise)")
+        mesh.motion = motion
+        if self._initialised:
+            from hislo.dem.build import place_meshes
+
+            place_meshes(self.a, self._poses(np.array([self.time_s]))[0])
+
     # ------------------------------------------------------------------ initialise
     def initialise(self) -> None:
         """Check the inputs and time step, build the arrays, evaluate the initial forces."""

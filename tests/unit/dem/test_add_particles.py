@@ -131,3 +131,27 @@ def test_add_particles_after_initialise_refuses_bad_input():
     sim.advance(steps=10)  # still runs
     with pytest.raises(InputError, match="radii_m"):
         sim.add_particles([[0.5, 0.5, 5.0]], -0.1, "rock")
+
+
+def test_set_motion_after_initialise_moves_the_mesh_at_once():
+    from hislo.dem import Fixed, Rotation
+
+    sim = small_bed()
+    paddle = np.array([[0.2, 0.2, 2.5], [1.0, 0.2, 2.5], [1.0, 1.0, 2.5], [0.2, 1.0, 2.5]])
+    faces = np.array([[0, 1, 2], [0, 2, 3]])
+    hinge = (0.2, 0.6, 2.5)
+    opening = Rotation(axis=(0, 1, 0), point_m=hinge, angle_table=([0.0, 0.05], [0.0, 0.8]))
+    sim.add_mesh("door", paddle, faces, material="rock", motion=opening)
+    sim.initialise()
+    sim.advance(steps=2000)  # 0.1 s: the door is open at 0.8 rad
+    closed_again = Rotation(axis=(0, 1, 0), point_m=hinge, start_s=sim.time_s + 0.01,
+                            angle_table=([0.0, 0.05], [0.0, 0.8]))
+    sim.set_motion("door", closed_again)
+    assert np.allclose(sim.mesh_vertices_m("door")[:, 2], 2.5)  # closed at once
+    sim.advance(steps=1500)  # the second opening has run (0.06 s > 0.01 + 0.05 s): 0.8 rad
+    v = sim.mesh_vertices_m("door")
+    assert v[:, 2].min() == pytest.approx(2.5 - 0.8 * np.sin(0.8), abs=1e-9)
+    with pytest.raises(InputError, match="moving"):
+        sim.set_motion("door", Fixed())
+    with pytest.raises(InputError, match="mesh"):
+        sim.set_motion("lid", closed_again)
