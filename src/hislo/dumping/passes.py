@@ -10,10 +10,14 @@ settling; the door starts to open ``door_delay_s`` later; pass k+1's door opens
 returns). That swing is not integrated step by step: the bed is at rest and its load is
 constant, which the time axis shows as a flat stretch.
 
-A fresh system per pass drops the tangential spring histories of the contacts in the bed
-(normal forces, which follow from the overlaps, are kept). The bed re-mobilises its
-friction within a few contact periods; the force change this causes before the new
-material arrives is measured (``PassRecord.bed_relaxation_N``) and reported.
+Pass k+1 continues the system of pass k: its settled fill is added to the settled bed
+(:meth:`hislo.dem.DemSystem.add_particles`), so the bed keeps the tangential spring
+histories of its contacts, and the door is closed again and given the next opening
+(:meth:`hislo.dem.DemSystem.set_motion`). Where that cannot be done (spheres of the
+previous pass left in the dipper or on the door, where the closed door and the new fill
+go), a fresh system is built from the bed's state, which drops those histories: the pass
+then waits ``bed_relax_s`` before the door opens, and the largest change of the load in
+that time (``PassRecord.bed_relaxation_N``) is reported with the reason.
 
 While a pass runs, a :class:`Scanner` reads the particle states every
 ``analysis_interval_s``: where each particle is (dipper, falling, in the body), its rim
@@ -236,7 +240,9 @@ class PassRecord:
         nan = lambda x: np.nan if x is None else x
         arrays["scalars"] = np.array([self.index, self.t_offset_s, self.door_open_s,
                                       nan(self.settled_s), nan(self.done_s), self.end_s,
-                                      self.steps, self.wall_s, self.dt_s, self.bed_relaxation_N])
+                                      self.steps, self.wall_s, self.dt_s, self.bed_relaxation_N,
+                                      float(bool(self.meta.get("bed_history_kept", False)))])
+        arrays["bed_history_note"] = np.array(str(self.meta.get("bed_history_note", "")))
         buf = io.BytesIO()
         np.savez(buf, **arrays)
         write_bytes_atomic(path, buf.getvalue())
@@ -253,7 +259,9 @@ class PassRecord:
                    d["rim_vz"], d["exit_t"], d.get("exit_vz", np.full(len(d["exit_t"]), np.nan)),
                    d["arrive_t"], d["arrive_vz"], d["masses_kg"],
                    d["is_new"].astype(bool), pick("final__"), opt(s[3]), opt(s[4]), float(s[5]),
-                   int(s[6]), float(s[7]), float(s[8]), float(s[9]))
+                   int(s[6]), float(s[7]), float(s[8]), float(s[9]),
+                   meta={"bed_history_kept": bool(s[10]) if s.size > 10 else False,
+                         "bed_history_note": str(d.get("bed_history_note", ""))})
 
 
 ProgressHook = Callable[[dict], None]
@@ -276,7 +284,7 @@ def _block_max(a: np.ndarray, k: int) -> np.ndarray:
 def build_pass_system(scenario, settings: DumpSettings, geo: DumpGeometry, fill: DipperFill,
                       bed: dict | None, door_open_s: float):
     """A configured and initialised DemSystem for one pass, and its particle bookkeeping."""
-    from hislo.dem import DemSettings, DemSystem, Fixed, Rotation
+    from hislo.dem import DemSettings, DemSystem, Fixed
 
     mat, sh = scenario.material, scenario.shovel
     dt = time_step_s(mat, settings)
@@ -307,52 +315,119 @@ def build_pass_system(scenario, settings: DumpSettings, geo: DumpGeometry, fill:
                   material="rock")  # the pit floor: spilled rock comes to rest on it
     sim.add_mesh("dipper", geo.dipper.shell.vertices_m, geo.dipper.shell.faces,
                  material="steel", motion=Fixed())
-    t_tab = np.linspace(0.0, settings.pass_max_s + door_open_s + 1.0, 2001)
-    ang = door_angle_rad(sh, t_tab - door_open_s, law=settings.door_law) - sh.door_closed_angle_rad
     sim.add_mesh("door", geo.dipper.door.vertices_m, geo.dipper.door.faces, material="steel",
-                 motion=Rotation(axis=tuple(geo.dipper.hinge_axis),
-                                 point_m=tuple(geo.dipper.hinge_point_m), angle_table=(t_tab, ang)))
+                 motion=door_motion(sh, settings, geo, door_open_s, 0.0))
     sim.initialise()
     return sim, is_new
 
 
+def door_motion(shovel, settings: DumpSettings, geo: DumpGeometry, door_open_s: float,
+                pass_start_s: float):
+    """The door's rotation about the hinge for one pass: closed until ``door_open_s``
+    after ``pass_start_s`` (system time [s]), then ``settings.door_law``."""
+    from hislo.dem import Rotation
+
+    t_tab = np.linspace(0.0, settings.pass_max_s + door_open_s + 1.0, 2001)
+    ang = door_angle_rad(shovel, t_tab - door_open_s, law=settings.door_law) \
+        - shovel.door_closed_angle_rad
+    return Rotation(axis=tuple(geo.dipper.hinge_axis), point_m=tuple(geo.dipper.hinge_point_m),
+                    angle_table=(t_tab, ang), start_s=pass_start_s)
+
+
+def continuation_blocked(sim, geo: DumpGeometry, new_positions_m, new_radii_m) -> str:
+    """Why the next load cannot be added to ``sim`` ('' when it can): spheres left where
+    the closed door swings back to or where the new fill goes."""
+    from scipy.spatial import cKDTree
+
+    p, r = np.asarray(sim.positions_m), np.asarray(sim.radii_m)
+    d = geo.dipper
+    pad = float(r.max()) + 0.05
+    door_len = float(np.linalg.norm(d.hinge_point_m[1:] - d.door_tip_closed_m[1:]))
+    lo = np.array([d.inside_lo_m[0] - pad, d.hinge_point_m[1] - door_len - pad, geo.open_tip_z_m - pad])
+    hi = np.array([d.inside_hi_m[0] + pad, d.inside_hi_m[1] + pad, d.inside_hi_m[2] + pad])
+    near = np.all((p > lo) & (p < hi), axis=1)
+    if near.any():
+        return (f"{int(near.sum())} spheres of the previous pass are still in the dipper or on "
+                "its open door, where the closed door and the next load go")
+    dist, _ = cKDTree(p).query(new_positions_m, k=1)
+    if np.any(dist < np.asarray(new_radii_m) + float(r.max())):
+        return "spheres of the previous pass lie where the next load is placed"
+    return ""
+
+
+def _continue_system(sim, scenario, settings: DumpSettings, geo: DumpGeometry,
+                     fill: DipperFill, door_open_s: float):
+    """Add the next settled load to the settled bed of ``sim`` and reset the door."""
+    new_p = fill.positions_m + geo.dipper.door_tip_closed_m
+    n_old = sim.n_particles
+    t0 = float(sim.time_s)
+    sim.set_motion("door", door_motion(scenario.shovel, settings, geo, door_open_s, t0))
+    sim.add_particles(new_p, fill.radii_m, material="rock")
+    return np.r_[np.zeros(n_old, bool), np.ones(fill.n, bool)], t0
+
+
 def run_pass(scenario, settings: DumpSettings, geo: DumpGeometry, fill: DipperFill,
              bed: dict | None, index: int, t_offset_s: float, work_dir: Path | None = None,
-             progress: ProgressHook | None = None, snapshot=None) -> PassRecord:
+             progress: ProgressHook | None = None, snapshot=None, previous=None):
     """Simulate one pass from the settled fill to the load at rest in the body.
 
+    ``previous`` is the system at the end of the previous pass: the new load is added to
+    it (the bed keeps its contact histories) unless :func:`continuation_blocked` says
+    why not; then a fresh system is built from ``bed`` (the previous pass's final state).
     Stops when the dipper is empty and the settled condition of ``settings`` has held for
     ``settled_hold_s``, or at ``pass_max_s`` after the door opened. Checkpoints every
-    ``checkpoint_interval_s`` in ``work_dir`` (``pass{k}.ckpt.npz`` + scanner state) and
-    resumes from them. ``snapshot(name, sim, t_global_s)`` is called at the key instants
-    ``door_half_open``, ``first_arrival``, ``half_discharged``, ``dipper_empty`` and
-    ``end`` (VTK files and side views).
+    ``checkpoint_interval_s`` in ``work_dir`` (``pass{k}.ckpt.npz`` + scanner state),
+    resumes from them, and leaves the final system in ``pass{k}.end.ckpt.npz`` for the
+    next pass. ``snapshot(name, sim, t_global_s, door_rotation_rad)`` is called at the key
+    instants ``door_half_open``, ``first_arrival``, ``half_discharged``, ``dipper_empty``
+    and ``end`` (VTK files and side views).
+
+    Returns
+    -------
+    (PassRecord, DemSystem)
     """
     from hislo.dem import DemSystem
 
-    door_open = settings.door_delay_s + (settings.bed_relax_s if bed is not None else 0.0)
+    sh = scenario.shovel
     ckpt = scan_ckpt = None
     if work_dir is not None:
         ckpt = work_dir / f"pass{index}.ckpt.npz"
         scan_ckpt = work_dir / f"pass{index}.scan.npz"
     resumed = ckpt is not None and ckpt.is_file() and scan_ckpt.is_file()
+    blocked = ""
     if resumed:
         sim = DemSystem.load_checkpoint(ckpt)
         with np.load(scan_ckpt) as z:
             st = {k: z[k] for k in z.files}
         is_new = st.pop("is_new").astype(bool)
+        t_sim0, door_open, kept = (float(x) for x in st.pop("pass"))
+        kept = bool(kept)
+        blocked = str(st.pop("blocked", ""))
     else:
-        sim, is_new = build_pass_system(scenario, settings, geo, fill, bed, door_open)
+        new_p = fill.positions_m + geo.dipper.door_tip_closed_m
+        if previous is not None:
+            blocked = continuation_blocked(previous, geo, new_p, fill.radii_m)
+        kept = previous is not None and not blocked
+        door_open = settings.door_delay_s + (settings.bed_relax_s
+                                             if bed is not None and not kept else 0.0)
+        if kept:
+            sim = previous
+            is_new, t_sim0 = _continue_system(sim, scenario, settings, geo, fill, door_open)
+        else:
+            sim, is_new = build_pass_system(scenario, settings, geo, fill, bed, door_open)
+            t_sim0 = 0.0
+    step0 = int(sim.step) if not resumed else int(st.pop("step0")[0])
     masses = np.asarray(sim.masses_kg)
     scanner = Scanner(len(masses), is_new, geo, masses, np.asarray(sim.radii_m), settings, t_offset_s)
     if resumed:
         scanner.restore(st)
-    dt = sim.settings.dt_s if hasattr(sim, "settings") else time_step_s(scenario.material, settings)
-    weight_total = GRAVITY_M_S2 * masses.sum()
+    dt = sim.settings.dt_s
     scan_every = max(1, int(round(settings.analysis_interval_s / dt)))
     ck_every = max(1, int(round(settings.checkpoint_interval_s / settings.analysis_interval_s)))
     t_end = door_open + settings.pass_max_s
-    state = {"hold_from": None, "settled": None, "done": None, "count": 0, "t_wall": _time.time()}
+    state = {"hold_from": None, "settled": None, "done": None, "count": 0, "t_wall": _time.time(),
+             "pass": np.array([t_sim0, door_open, float(kept)]), "step0": step0,
+             "blocked": blocked}
     if resumed and "ctl" in st:
         c = st["ctl"]
         state.update(hold_from=None if not np.isfinite(c[0]) else float(c[0]),
@@ -362,30 +437,34 @@ def run_pass(scenario, settings: DumpSettings, geo: DumpGeometry, fill: DipperFi
     taken: set = set(st["snaps"].tolist()) if resumed and "snaps" in st else set()
     state["taken"] = taken
     new_mass = float(masses[is_new].sum())
+    local = lambda sys_: float(sys_.time_s) - t_sim0  # noqa: E731  (time since pass start)
 
     def snap(name, s, t_glob) -> None:
         if snapshot is not None and name not in taken:
             taken.add(name)
-            snapshot(name, s, t_glob)
+            rot = float(door_angle_rad(sh, local(s) - door_open, law=settings.door_law)
+                        - sh.door_closed_angle_rad)
+            snapshot(name, s, t_glob, rot)
 
     def on_scan(s) -> bool:
         p, v = np.asarray(s.positions_m), np.asarray(s.velocities_m_s)
-        scanner.scan(s.time_s, p, v)
+        tl = local(s)
+        scanner.scan(tl, p, v)
         row = scanner.rows[-1]
         t_glob = row[0]
-        if s.time_s >= door_open + 0.5 * scenario.shovel.door_opening_time_s:
+        if tl >= door_open + 0.5 * sh.door_opening_time_s:
             snap("door_half_open", s, t_glob)
         if np.any(np.isfinite(scanner.arrive_t[is_new])):
             snap("first_arrival", s, t_glob)
-        if s.time_s > door_open and row[3] <= 0.5 * new_mass:
+        if tl > door_open and row[3] <= 0.5 * new_mass:
             snap("half_discharged", s, t_glob)
-        if state["done"] is None and row[3] <= 1e-9 and s.time_s > door_open:
+        if state["done"] is None and row[3] <= 1e-9 and tl > door_open:
             state["done"] = t_glob
             snap("dipper_empty", s, t_glob)
         fz = -float(s.current_wall_forces_N()[BODY][2])
-        kept = p[:, 2] > -0.2  # spheres spilled onto the ground do not hold up "settled"
-        slow = np.linalg.norm(v[kept], axis=1) < settings.settled_speed_m_s
-        calm = np.count_nonzero(slow) >= settings.settled_fraction * np.count_nonzero(kept)
+        kept_p = p[:, 2] > -0.2  # spheres spilled onto the ground do not hold up "settled"
+        slow = np.linalg.norm(v[kept_p], axis=1) < settings.settled_speed_m_s
+        calm = np.count_nonzero(slow) >= settings.settled_fraction * np.count_nonzero(kept_p)
         w_body = GRAVITY_M_S2 * row[1]
         near = abs(fz - w_body) <= settings.settled_force_tolerance * max(w_body, 1.0)
         ok = state["done"] is not None and calm and near and \
@@ -400,17 +479,17 @@ def run_pass(scenario, settings: DumpSettings, geo: DumpGeometry, fill: DipperFi
         if ckpt is not None and state["count"] % ck_every == 0:
             _save_checkpoint(s, ckpt, scan_ckpt, scanner, is_new, state)
         if progress is not None:
-            progress({"pass": index, "t_s": t_glob, "t_local_s": s.time_s, "t_end_local_s": t_end,
+            progress({"pass": index, "t_s": t_glob, "t_local_s": tl, "t_end_local_s": t_end,
                       "n_moving": row[4], "n_at_rest": row[5], "in_dipper_kg": row[3],
                       "in_body_kg": row[1], "force_kN": fz / 1e3})
         return state["settled"] is None
 
     t0_wall = _time.time()
-    if sim.time_s < t_end and state["settled"] is None:
+    if local(sim) < t_end and state["settled"] is None:
         if not resumed:
             on_scan(sim)
         try:
-            sim.advance(duration_s=t_end - sim.time_s, callback=on_scan, callback_every=scan_every)
+            sim.advance(duration_s=t_end - local(sim), callback=on_scan, callback_every=scan_every)
         except SimulationError as exc:
             if "left the domain" not in str(exc):
                 raise
@@ -423,10 +502,16 @@ def run_pass(scenario, settings: DumpSettings, geo: DumpGeometry, fill: DipperFi
                 "0.3-0.5 (0.36-0.22) keeps it in, or move the dipper over the middle of the "
                 "body (DumpSettings.dipper_x_from_front_fraction, dipper_y_m)") from None
     wall = _time.time() - t0_wall
-    snap("end", sim, float(sim.time_s) + t_offset_s)
+    snap("end", sim, local(sim) + t_offset_s)
     rec = _collect(sim, scanner, index, t_offset_s, door_open, state, masses, is_new,
-                   settings, dt, wall)
-    return rec
+                   settings, dt, wall, t_sim0, step0)
+    rec.meta.update(bed_history_kept=kept, bed_history_note=blocked)
+    if work_dir is not None:
+        try:
+            sim.save_checkpoint(work_dir / f"pass{index}.end.ckpt.npz")
+        except (ImportError, NotImplementedError):
+            pass
+    return rec, sim
 
 
 def _save_checkpoint(sim, ckpt: Path, scan_ckpt: Path, scanner: Scanner, is_new, state) -> None:
@@ -442,6 +527,9 @@ def _save_checkpoint(sim, ckpt: Path, scan_ckpt: Path, scanner: Scanner, is_new,
     nan = lambda x: np.nan if x is None else x
     st["ctl"] = np.array([nan(state["hold_from"]), nan(state["settled"]), nan(state["done"])])
     st["is_new"] = is_new
+    st["pass"] = state["pass"]
+    st["step0"] = np.array([state["step0"]])
+    st["blocked"] = np.array(state["blocked"])
     st["snaps"] = np.array(sorted(state.get("taken", ())), dtype="U32")
     buf = io.BytesIO()
     np.savez(buf, **st)
@@ -449,16 +537,17 @@ def _save_checkpoint(sim, ckpt: Path, scan_ckpt: Path, scanner: Scanner, is_new,
 
 
 def _collect(sim, scanner: Scanner, index, t_offset, door_open, state, masses, is_new,
-             settings: DumpSettings, dt, wall) -> PassRecord:
+             settings: DumpSettings, dt, wall, t_sim0: float = 0.0, step0: int = 0) -> PassRecord:
     k = max(1, int(round(settings.record_interval_s / dt)))
     rec = sim.tracker(BODY)
-    t = _block_mean(np.asarray(rec.time_s), k) + t_offset
-    forces = {"body": _block_mean(np.asarray(rec.force_N), k)}
+    mine = np.asarray(rec.time_s) > t_sim0 - 0.5 * dt  # this pass's samples only
+    t = _block_mean(np.asarray(rec.time_s)[mine] - t_sim0, k) + t_offset
+    forces = {"body": _block_mean(np.asarray(rec.force_N)[mine], k)}
     for part in PARTS:
         if f"{BODY}/{part}" in sim.tracker_names():
-            forces[part] = _block_mean(np.asarray(sim.tracker(BODY, part=part).force_N), k)
-    torque = _block_mean(np.asarray(rec.torque_N_m), k)
-    fmax = _block_max(np.asarray(rec.max_force_magnitude_N), k)
+            forces[part] = _block_mean(np.asarray(sim.tracker(BODY, part=part).force_N)[mine], k)
+    torque = _block_mean(np.asarray(rec.torque_N_m)[mine], k)
+    fmax = _block_max(np.asarray(rec.max_force_magnitude_N)[mine], k)
     final = {"positions_m": np.asarray(sim.positions_m), "velocities_m_s": np.asarray(sim.velocities_m_s),
              "angular_velocities_rad_s": np.asarray(sim.angular_velocities_rad_s),
              "radii_m": np.asarray(sim.radii_m)}
@@ -470,5 +559,5 @@ def _collect(sim, scanner: Scanner, index, t_offset, door_open, state, masses, i
     return PassRecord(index, t_offset, door_open + t_offset, t, forces, torque, fmax,
                       scanner.series(), scanner.rim_t, scanner.rim_vz, scanner.exit_t,
                       scanner.exit_vz, scanner.arrive_t, scanner.arrive_vz, masses, is_new, final,
-                      state["settled"], state["done"], float(sim.time_s) + t_offset,
-                      int(sim.step), wall, dt, relax)
+                      state["settled"], state["done"], float(sim.time_s) - t_sim0 + t_offset,
+                      int(sim.step) - step0, wall, dt, relax)

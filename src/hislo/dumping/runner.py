@@ -47,7 +47,8 @@ def fill_cache_key(scenario, settings: DumpSettings) -> str:
     """Hash of everything the settled fill depends on (not the dumping height)."""
     fields = ("dt_s", "dt_fraction_of_contact_period", "seed", "mass_scale", "radius_scale",
               "geometry_scale", "fill_porosity", "fill_settle_max_s", "fill_local_damping",
-              "backend")
+              "backend", "fill_method", "fill_friction_settle_s", "rolling_friction",
+              "fill_pack_local_damping")
     return input_hash({"shovel": scenario.shovel.model_dump(mode="json"),
                        "material": scenario.material.model_dump(mode="json"),
                        "settings": {k: getattr(settings, k) for k in fields}})
@@ -163,16 +164,23 @@ def run_dumping(scenario, settings: DumpSettings | None = None, out_dir: str | P
     geo = build_geometry(scenario, settings, fill, body)
     live = LiveProgress(progress, scenario.plan.passes, settings.pass_max_s + settings.door_delay_s)
     records: list[PassRecord] = []
-    bed = None
+    bed = sim = None
     t_offset = fill.settle_time_s
     try:
         for k in range(1, scenario.plan.passes + 1):
             done_path = work / f"pass{k}.done.npz" if work is not None else None
             if done_path is not None and done_path.is_file():
                 rec = PassRecord.load(done_path)
+                end = work / f"pass{k}.end.ckpt.npz"
+                sim = None
+                if k < scenario.plan.passes and end.is_file():
+                    from hislo.dem import DemSystem
+
+                    sim = DemSystem.load_checkpoint(end)  # the bed with its histories
             else:
                 hook = _snapshot_writer(out, scenario, settings, geo, k) if out is not None else None
-                rec = run_pass(scenario, settings, geo, fill, bed, k, t_offset, work, live, hook)
+                rec, sim = run_pass(scenario, settings, geo, fill, bed, k, t_offset, work, live,
+                                    hook, previous=sim)
                 if done_path is not None:
                     rec.save(done_path)
             records.append(rec)
@@ -199,9 +207,7 @@ def run_dumping(scenario, settings: DumpSettings | None = None, out_dir: str | P
 
 def _snapshot_writer(out: Path, scenario, settings: DumpSettings, geo: DumpGeometry, k: int):
     """A snapshot hook writing VTK files and a side-view PNG at each key instant."""
-    from hislo.dumping.geometry import door_angle_rad
-
-    def write(name: str, sim, t_glob: float) -> None:
+    def write(name: str, sim, t_glob: float, door_rotation_rad: float) -> None:
         tag = f"pass{k}_{name}"
         if settings.write_vtk:
             try:
@@ -209,10 +215,8 @@ def _snapshot_writer(out: Path, scenario, settings: DumpSettings, geo: DumpGeome
             except (ImportError, NotImplementedError):
                 pass
         if settings.write_pngs:
-            d = door_angle_rad(scenario.shovel, sim.time_s - settings.door_delay_s
-                               - (settings.bed_relax_s if k > 1 else 0.0), law=settings.door_law)
             plot_side_view(out / "views" / f"{tag}.png", geo.body, geo.dipper,
-                           door_rotation_rad=float(d) - scenario.shovel.door_closed_angle_rad,
+                           door_rotation_rad=door_rotation_rad,
                            positions_m=np.asarray(sim.positions_m), radii_m=np.asarray(sim.radii_m),
                            dump_height_m=scenario.dump_height_m,
                            title=f"pass {k}: {name.replace('_', ' ')}, t = {t_glob:.2f} s")
@@ -301,6 +305,12 @@ def summary(res: DumpResult, scenario, settings: DumpSettings) -> dict:
         "pass_wall_clock_s": [r.wall_s for r in res.records],
         "total_wall_clock_s": res.wall_s,
         "bed_relaxation_at_pass_start_N": [r.bed_relaxation_N for r in res.records],
+        "bed_contact_history_kept": [bool(r.meta.get("bed_history_kept")) for r in res.records[1:]],
+        "bed_contact_history_note": [r.meta.get("bed_history_note", "") for r in res.records[1:]],
+        "fill_method": res.fill.method,
+        "fill_porosity_measure": "bulk: 1 - solid fraction of a box 4 r_max inside the walls, "
+                                 "door and mean surface, by point sampling (2 cm grid)",
+        "fill_mean_porosity_to_surface": res.fill.mean_porosity,
         "settings": settings.model_dump(mode="json"),
         "provenance": res.history.provenance.as_dict() if res.history.provenance else None,
     }

@@ -62,11 +62,25 @@ class DumpSettings(BaseModel):
     fill_porosity: float = Field(0.66, ge=0.45, le=0.85,
         description="Porosity of the loose random placement that is settled in the "
                     "dipper (random placement cannot reach the packed 0.33) [-].")
-    fill_settle_max_s: float = Field(4.0, gt=0, le=60,
-        description="Longest settling of the fill in the closed dipper [s].")
+    fill_method: Literal["frictionless", "gravity"] = Field("frictionless",
+        description="How the loose fill is packed in the closed dipper: 'frictionless' "
+                    "(settled without friction and rolling resistance into a dense random "
+                    "packing, then the rock's friction restored and settled again) or "
+                    "'gravity' (settled with the rock's friction: a loose pour).")
+    fill_pack_local_damping: float = Field(0.0, ge=0, lt=1,
+        description="PFC local damping of the frictionless packing stage [-]; 0: the "
+                    "spheres keep moving long enough to slide into a dense packing (0.2 "
+                    "left the bulk at porosity 0.362, 0.7 at 0.40 in 4 s; 0: 0.357).")
+    fill_settle_max_s: float = Field(6.0, gt=0, le=60,
+        description="Longest settling of the fill in the closed dipper [s] (the "
+                    "frictionless packing stage for fill_method='frictionless').")
+    fill_friction_settle_s: float = Field(1.0, gt=0, le=30,
+        description="Longest settling after the friction is restored "
+                    "(fill_method='frictionless') [s].")
     fill_local_damping: float = Field(0.7, ge=0, lt=1,
         description="PFC local damping used ONLY while the fill settles in the closed "
-                    "dipper (before the door opens; not during the impact) [-].")
+                    "dipper with friction (before the door opens; not during the impact) "
+                    "[-].")
     door_law: Literal["cosine", "linear"] = Field("cosine",
         description="Door angle against time: 'cosine' (smooth start and stop) or "
                     "'linear' (constant angular speed).")
@@ -74,9 +88,11 @@ class DumpSettings(BaseModel):
         description="Time from the start of a pass (fill at rest) to the door starting "
                     "to open [s].")
     bed_relax_s: float = Field(0.5, ge=0, le=10,
-        description="Extra time before the door opens on passes after the first, in which "
-                    "the bed re-mobilises the tangential contact forces a fresh DEM system "
-                    "does not carry over [s].")
+        description="Extra time before the door opens on a pass after the first that "
+                    "could not be added to the previous pass's system (spheres left in "
+                    "the dipper): the fresh system's bed re-mobilises the tangential "
+                    "contact forces it did not carry over [s]. Not used when the bed "
+                    "keeps its contact histories (the normal case).")
     pass_max_s: float = Field(20.0, gt=0, le=300,
         description="Longest simulated time of one pass from the door opening [s].")
     settled_speed_m_s: float = Field(0.1, gt=0, le=2,

@@ -16,7 +16,7 @@ def test_compute_force_with_dem(mini_scenario_obj, tmp_path):
     scen = mini_scenario_obj.with_updates({"plan.passes": 1})
     f = compute_force(scen, model="dem", sample_rate_hz=500.0, out_dir=tmp_path,
                       settings={"mass_scale": 0.03, "dipper_x_from_front_fraction": 0.5,
-                                "pass_max_s": 3.0, "write_pngs": False, "write_vtk": False})
+                                "pass_max_s": 4.5, "write_pngs": False, "write_vtk": False})
     assert f.model == "dem" and f.sample_rate_hz == pytest.approx(500.0, rel=0.01)
     mass = 0.03 * scen.shovel.payload_per_pass_kg
     assert f.static_N[-1, 2] == pytest.approx(GRAVITY_M_S2 * mass, rel=0.02)

@@ -50,8 +50,9 @@ def test_timeline_is_ordered(mini_run):
     assert p1.door_open_s < p1.first_contact_s < p1.peak_s
     assert p1.shovel_done_s is not None and p1.shovel_done_s < p2.door_open_s
     # the 30 s swing is on the time axis though it is not integrated
+    kept = res.records[1].meta["bed_history_kept"]
     assert p2.door_open_s - p1.shovel_done_s == pytest.approx(
-        scen.plan.swing_time_s + 0.5, abs=1e-6)  # + bed_relax_s of pass 2
+        scen.plan.swing_time_s + (0.0 if kept else 0.5), abs=1e-6)  # + bed_relax_s if not
     assert np.all(np.diff(res.history.time_s) > 0)
 
 
@@ -106,3 +107,22 @@ def test_vtk_snapshots_at_key_instants(mini_run):
     names = {p.name for p in (res.out_dir / "vtk").glob("*.vtu")}
     for key in ("pass1_first_arrival", "pass1_dipper_empty", "pass2_end"):
         assert any(n.startswith(key) for n in names), key
+
+
+def test_second_pass_is_added_to_the_settled_bed(mini_run):
+    """Pass 2 continues pass 1's system: the bed keeps its contact histories (no
+    relaxation wait) and the load on the body before the door opens is the bed's weight."""
+    _, res = mini_run
+    r1, r2 = res.records
+    assert r2.meta["bed_history_kept"], r2.meta["bed_history_note"]
+    assert r2.door_open_s - r2.t_offset_s == pytest.approx(mini_settings_door_delay(), abs=1e-9)
+    before = (r2.time_s - r2.t_offset_s) < (r2.door_open_s - r2.t_offset_s)
+    fz = -r2.force_N["body"][before, 2]
+    w_bed = GRAVITY_M_S2 * (r1.masses_kg.sum() - r1.scan["spilled_kg"][-1])
+    assert np.abs(fz - w_bed).max() < 0.02 * w_bed  # no jump when the load is added
+
+
+def mini_settings_door_delay():
+    from small_dumping import MINI_SETTINGS
+
+    return MINI_SETTINGS["door_delay_s"]
