@@ -645,6 +645,17 @@ def particle_pass(x, v, w, f, tq, rad, mass, invm, invI, mat, xref, ws_wall, ws_
         i1 = ((c + 1) * n) // nchunk
         for i in range(i0, i1):
             ri = rad[i]
+            # own state in registers: stores to the (possibly aliasing) arrays below do not
+            # force reloads
+            xi0 = x[i, 0]
+            xi1 = x[i, 1]
+            xi2 = x[i, 2]
+            vi0 = v[i, 0]
+            vi1 = v[i, 1]
+            vi2 = v[i, 2]
+            wi0 = w[i, 0]
+            wi1 = w[i, 1]
+            wi2 = w[i, 2]
             lim2 = (match * ri) ** 2
             # own row (pairs as i) summed by pair_pass
             fx = f[i, 0]
@@ -672,8 +683,8 @@ def particle_pass(x, v, w, f, tq, rad, mass, invm, invI, mat, xref, ws_wall, ws_
             # ---- walls: gather the contacts (planes, then de-duplicated mesh contacts)
             nw = 0
             for p in range(npl):
-                dd = ((x[i, 0] - pl_p[p, 0]) * pl_n[p, 0] + (x[i, 1] - pl_p[p, 1]) * pl_n[p, 1]
-                      + (x[i, 2] - pl_p[p, 2]) * pl_n[p, 2])
+                dd = ((xi0 - pl_p[p, 0]) * pl_n[p, 0] + (xi1 - pl_p[p, 1]) * pl_n[p, 1]
+                      + (xi2 - pl_p[p, 2]) * pl_n[p, 2])
                 delta = ri - dd
                 if delta <= 0.0:
                     continue
@@ -704,11 +715,11 @@ def particle_pass(x, v, w, f, tq, rad, mass, invm, invI, mat, xref, ws_wall, ws_
                 b = tri_v[t, 1]
                 e = tri_v[t, 2]
                 qx, qy, qz, feat = closest_point_triangle(
-                    x[i, 0], x[i, 1], x[i, 2], vw[a, 0], vw[a, 1], vw[a, 2], vw[b, 0],
+                    xi0, xi1, xi2, vw[a, 0], vw[a, 1], vw[a, 2], vw[b, 0],
                     vw[b, 1], vw[b, 2], vw[e, 0], vw[e, 1], vw[e, 2])
-                dx = x[i, 0] - qx
-                dy = x[i, 1] - qy
-                dz = x[i, 2] - qz
+                dx = xi0 - qx
+                dy = xi1 - qy
+                dz = xi2 - qz
                 if dx * dx + dy * dy + dz * dz >= r2:
                     continue
                 if nc >= maxc:
@@ -723,8 +734,8 @@ def particle_pass(x, v, w, f, tq, rad, mass, invm, invI, mat, xref, ws_wall, ws_
                 sc_q[c, nc, 2] = qz
                 nc += 1
             if nc > 0:
-                _dedup_mesh_contacts(c, nc, sc_t, sc_key, sc_acc, sc_q, tri_mesh, x[i, 0],
-                                     x[i, 1], x[i, 2], 1e-7 * ri)
+                _dedup_mesh_contacts(c, nc, sc_t, sc_key, sc_acc, sc_q, tri_mesh, xi0,
+                                     xi1, xi2, 1e-7 * ri)
             for q in range(nc):
                 if sc_acc[c, q] == 0:
                     continue
@@ -738,9 +749,9 @@ def particle_pass(x, v, w, f, tq, rad, mass, invm, invI, mat, xref, ws_wall, ws_
                 qx = sc_q[c, q, 0]
                 qy = sc_q[c, q, 1]
                 qz = sc_q[c, q, 2]
-                dx = x[i, 0] - qx
-                dy = x[i, 1] - qy
-                dz = x[i, 2] - qz
+                dx = xi0 - qx
+                dy = xi1 - qy
+                dz = xi2 - qz
                 d = math.sqrt(dx * dx + dy * dy + dz * dz)
                 if d > 0.0:
                     nx = dx / d
@@ -820,8 +831,8 @@ def particle_pass(x, v, w, f, tq, rad, mass, invm, invI, mat, xref, ws_wall, ws_
                 P = ptab[mat[i], wci[c, k, 1]]
                 gx, gy, gz, sx, sy, sz, fn = contact_force(
                     model, no_tension, write_slots, nx, ny, nz, wc[c, k, 6],
-                    v[i, 0] - wc[c, k, 7], v[i, 1] - wc[c, k, 8], v[i, 2] - wc[c, k, 9],
-                    ri * w[i, 0], ri * w[i, 1], ri * w[i, 2], mass[i], ri, P, hh, k, dt)
+                    vi0 - wc[c, k, 7], vi1 - wc[c, k, 8], vi2 - wc[c, k, 9],
+                    ri * wi0, ri * wi1, ri * wi2, mass[i], ri, P, hh, k, dt)
                 fx += gx
                 fy += gy
                 fz += gz
@@ -829,9 +840,9 @@ def particle_pass(x, v, w, f, tq, rad, mass, invm, invI, mat, xref, ws_wall, ws_
                 ty -= ri * (nz * sx - nx * sz)
                 tz -= ri * (nx * sy - ny * sx)
                 if rolling:
-                    mrx, mry, mrz = rolling_torque(P[5], ri, fn, w[i, 0] - wc[c, k, 10],
-                                                   w[i, 1] - wc[c, k, 11],
-                                                   w[i, 2] - wc[c, k, 12])
+                    mrx, mry, mrz = rolling_torque(P[5], ri, fn, wi0 - wc[c, k, 10],
+                                                   wi1 - wc[c, k, 11],
+                                                   wi2 - wc[c, k, 12])
                     tx += mrx
                     ty += mry
                     tz += mrz
@@ -859,12 +870,12 @@ def particle_pass(x, v, w, f, tq, rad, mass, invm, invI, mat, xref, ws_wall, ws_
                 # the middle of the force's action (Yade NewtonIntegrator formulation)
                 im = invm[i]
                 iI = invI[i]
-                fx *= 1.0 - alpha * np.sign(fx * (v[i, 0] + half * fx * im))
-                fy *= 1.0 - alpha * np.sign(fy * (v[i, 1] + half * fy * im))
-                fz *= 1.0 - alpha * np.sign(fz * (v[i, 2] + half * fz * im))
-                tx *= 1.0 - alpha * np.sign(tx * (w[i, 0] + half * tx * iI))
-                ty *= 1.0 - alpha * np.sign(ty * (w[i, 1] + half * ty * iI))
-                tz *= 1.0 - alpha * np.sign(tz * (w[i, 2] + half * tz * iI))
+                fx *= 1.0 - alpha * np.sign(fx * (vi0 + half * fx * im))
+                fy *= 1.0 - alpha * np.sign(fy * (vi1 + half * fy * im))
+                fz *= 1.0 - alpha * np.sign(fz * (vi2 + half * fz * im))
+                tx *= 1.0 - alpha * np.sign(tx * (wi0 + half * tx * iI))
+                ty *= 1.0 - alpha * np.sign(ty * (wi1 + half * ty * iI))
+                tz *= 1.0 - alpha * np.sign(tz * (wi2 + half * tz * iI))
             f[i, 0] = fx
             f[i, 1] = fy
             f[i, 2] = fz
@@ -876,12 +887,15 @@ def particle_pass(x, v, w, f, tq, rad, mass, invm, invI, mat, xref, ws_wall, ws_
             # ---- finish the step: v(t+dt) = v(t+dt/2) + dt/2 F/m
             im = invm[i]
             iI = invI[i]
-            for k in range(3):
-                v[i, k] += half * f[i, k] * im
-                w[i, k] += half * tq[i, k] * iI
-            sp2 = v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1] + v[i, 2] * v[i, 2]
+            vi0 += half * fx * im
+            vi1 += half * fy * im
+            vi2 += half * fz * im
+            wi0 += half * tx * iI
+            wi1 += half * ty * iI
+            wi2 += half * tz * iI
+            sp2 = vi0 * vi0 + vi1 * vi1 + vi2 * vi2
             if echunk[c, 0] == 0:
-                if not (sp2 == sp2) or not (x[i, 0] + x[i, 1] + x[i, 2] == x[i, 0] + x[i, 1] + x[i, 2]):
+                if not (sp2 == sp2) or not (xi0 + xi1 + xi2 == xi0 + xi1 + xi2):
                     echunk[c, 0] = ERR_NAN
                     echunk[c, 1] = i
                 elif sp2 > vmax2:
@@ -894,18 +908,32 @@ def particle_pass(x, v, w, f, tq, rad, mass, invm, invI, mat, xref, ws_wall, ws_
                             echunk[c, 1] = i
                             echunk[c, 2] = k
                             break
-            if not do_next:
-                continue
-            # ---- start the next step: v(t+3dt/2), x(t+2dt)
-            dd2 = 0.0
-            for k in range(3):
-                v[i, k] += half * f[i, k] * im
-                w[i, k] += half * tq[i, k] * iI
-                x[i, k] += dt * v[i, k]
-                ddk = x[i, k] - xref[i, k]
-                dd2 += ddk * ddk
-            if dd2 > dmax2:
-                dmax2 = dd2
+            if do_next:
+                # ---- start the next step: v(t+3dt/2), x(t+2dt)
+                vi0 += half * fx * im
+                vi1 += half * fy * im
+                vi2 += half * fz * im
+                wi0 += half * tx * iI
+                wi1 += half * ty * iI
+                wi2 += half * tz * iI
+                xi0 += dt * vi0
+                xi1 += dt * vi1
+                xi2 += dt * vi2
+                x[i, 0] = xi0
+                x[i, 1] = xi1
+                x[i, 2] = xi2
+                d0 = xi0 - xref[i, 0]
+                d1 = xi1 - xref[i, 1]
+                d2 = xi2 - xref[i, 2]
+                dd2 = d0 * d0 + d1 * d1 + d2 * d2
+                if dd2 > dmax2:
+                    dmax2 = dd2
+            v[i, 0] = vi0
+            v[i, 1] = vi1
+            v[i, 2] = vi2
+            w[i, 0] = wi0
+            w[i, 1] = wi1
+            w[i, 2] = wi2
         dchunk[c] = dmax2
 
 
