@@ -88,7 +88,11 @@ def run(bed: str, steps: int, ranks: int, lammps_bin: str) -> dict:
             "loop_s": loop, "particle_steps_per_s": n * steps / loop,
             "floor_force_N": {r[0]: float(r[1]) for r in rows if int(r[0]) > 0},
             "mean_z_m": float(last[2]), "mean_x_m": float(last[3]),
-            "kinetic_energy_J": float(last[4])}
+            "kinetic_energy_J": float(last[4]),
+            "neighbour_rebuilds": int(re.search(r"Neighbor list builds = (\d+)", text).group(1)),
+            # LAMMPS's own breakdown of the loop: average seconds per rank of each section
+            "section_avg_s": {m.group(1): float(m.group(2)) for m in re.finditer(
+                r"^(Pair|Neigh|Comm|Modify|Output|Other)\s*\|\s*([\d.eE+-]+)", text, re.M)}}
 
 
 def main(argv=None) -> int:
