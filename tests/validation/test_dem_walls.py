@@ -124,3 +124,29 @@ def test_energy_conserved_frictionless_elastic():
     n_collisions_lower_bound = sim.a["istat"][3]  # rebuilds: many contacts happened
     assert n_collisions_lower_bound > 10
     assert energy(sim) == pytest.approx(e0, rel=1e-4)
+
+
+@pytest.mark.parametrize("kind", ["plane", "mesh"])
+def test_rolling_resistance_on_a_wall_decelerates_at_five_sevenths_mu_r_g(kind):
+    """Constant-torque rolling resistance M_r = mu_r R |F_n| on a wall contact.
+
+    A sphere rolling without slip loses KE = (1/2)(7/5) m v^2 at the rate M_r omega =
+    mu_r m g v, so it decelerates at a = (5/7) mu_r g (energy balance; e.g. Ai et al. 2011,
+    Powder Technol. 206, model A) until it stops, and then stays at rest.
+    """
+    mu_r, v0, g = 0.1, 1.0, 9.81
+    sim = DemSystem(DemSettings(dt_s=2e-5, verbose=False, n_threads=1, record_every=100,
+                                rolling=True, steps_per_call=10 ** 6))
+    sim.add_material(LinearMaterial("rock", RHO, 5e7, 3e7, 0.6, damping_ratio=0.3,
+                                    rolling_friction=mu_r))
+    z0 = R - M * g / 5e7  # at its static overlap: no bounce
+    sim.add_particles([[-0.45, 0.01, z0]], [R], "rock", velocities_m_s=[[v0, 0, 0]],
+                      angular_velocities_rad_s=[[0.0, v0 / R, 0.0]])  # rolling: w_y = v / R
+    _floor(sim, kind)
+    sim.initialise()
+    sim.advance(duration_s=0.5)
+    a = 5.0 / 7.0 * mu_r * g
+    assert sim.velocities_m_s[0, 0] == pytest.approx(v0 - a * 0.5, rel=0.01)
+    assert sim.positions_m[0, 0] - (-0.45) == pytest.approx(v0 * 0.5 - a * 0.125, rel=0.01)
+    sim.advance(duration_s=1.2)  # past the stop at v0 / a = 1.43 s
+    assert abs(sim.velocities_m_s[0, 0]) < 0.01 * v0
