@@ -16,6 +16,20 @@ import platform
 import time
 
 
+def discharge_s(rec) -> float:
+    """Stream duration: time for 10 % -> 90 % of the pass mass to cross the rim, / 0.8 [s]."""
+    import numpy as np
+
+    t, m = rec.rim_t[rec.is_new], rec.masses_kg[rec.is_new]
+    ok = np.isfinite(t)
+    if ok.sum() < 10:
+        return float("nan")
+    order = np.argsort(t[ok])
+    cum = np.cumsum(m[ok][order]) / m.sum()
+    ts = t[ok][order]
+    return float((np.interp(0.9, cum, ts) - np.interp(0.1, cum, ts)) / 0.8)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--height", type=float, default=7.33)
@@ -39,13 +53,17 @@ def main() -> None:
     print(f"machine: {platform.processor() or platform.machine()}, python "
           f"{platform.python_version()}, numba threads {a.threads or numba.config.NUMBA_NUM_THREADS}")
     print(f"H_t = {a.height} m, {res.fill.n} spheres a pass, dt = "
-          f"{time_step_s(scen.material, st) * 1e6:.1f} us, fill porosity {res.fill.porosity:.3f}, "
-          f"fill settled in {res.fill.settle_time_s:.2f} s simulated")
+          f"{time_step_s(scen.material, st) * 1e6:.1f} us, fill porosity {res.fill.porosity:.3f} "
+          f"(bulk; whole fill to its mean surface {res.fill.mean_porosity:.3f}, method "
+          f"{res.fill.method}), fill settled in {res.fill.settle_time_s:.2f} s simulated")
     for r, f in zip(res.records, res.figures):
         print(f"pass {r.index}: {len(r.masses_kg)} spheres, {r.steps} steps, wall {r.wall_s:.1f} s "
               f"({r.wall_s / max(r.steps, 1) / len(r.masses_kg) * 1e6:.2f} us per sphere-step); "
               f"peak dynamic {f.peak_dynamic_N / 1e3:.0f} kN, momentum flux of the same discharge "
-              f"{f.mf_peak_dynamic_N / 1e3:.0f} kN, settled {f.settled_s}")
+              f"{f.mf_peak_dynamic_N / 1e3:.0f} kN, settled {f.settled_s}, spilled "
+              f"{f.spilled_kg:.0f} kg, left in dipper/on door {f.retained_in_dipper_kg:.0f} kg, "
+              f"discharge {discharge_s(r):.2f} s (10-90 % past the rim / 0.8); bed history "
+              f"kept: {r.meta.get('bed_history_kept')}, dipper hoisted {f.dipper_hoist_m:.2f} m")
     print(f"total wall clock {wall:.1f} s = {wall / 60:.2f} min (the dipper fill is cached in "
           f"--out/work: a run into a fresh --out includes it)")
 

@@ -57,6 +57,7 @@ class PassFigures:
     mass_kg: float
     spilled_kg: float = 0.0
     retained_in_dipper_kg: float = 0.0
+    dipper_hoist_m: float = 0.0  # largest hoist of the dipper while it dumped
 
 
 def moving_average(a: np.ndarray, window: int) -> np.ndarray:
@@ -108,7 +109,11 @@ def momentum_flux_from_discharge(rec: PassRecord, scenario, settings: DumpSettin
     door = rec.is_new & ~rim & np.isfinite(rec.exit_t) & np.isfinite(rec.exit_vz)
     tc = np.r_[rec.rim_t[rim], rec.exit_t[door]]
     uc = np.maximum(-np.r_[rec.rim_vz[rim], rec.exit_vz[door]], 0.0)
-    plane = np.r_[np.full(rim.sum(), scenario.truck.body_depth_m), np.full(door.sum(), z_d)]
+    # the discharge plane rises with the dipper where it was hoisted (DumpSettings.hoist)
+    lift_t = np.asarray(rec.meta.get("lift_t_s", [0.0, 1.0]), float)
+    lift_z = np.asarray(rec.meta.get("lift_m", [0.0, 0.0]), float)
+    z_door = z_d + np.interp(rec.exit_t[door], lift_t, lift_z)
+    plane = np.r_[np.full(rim.sum(), scenario.truck.body_depth_m), z_door]
     m = np.r_[rec.masses_kg[rim], rec.masses_kg[door]]
     s = rec.scan
     h_s = np.interp(tc, s["time_s"], s["surface_m"])
@@ -152,7 +157,8 @@ def pass_figures(rec: PassRecord, scenario, settings: DumpSettings,
                        float(np.max(moving_average(mf_dyn + mf_static, 1))),
                        float(rec.masses_kg[rec.is_new].sum()),
                        float(rec.scan["spilled_kg"][-1]) if "spilled_kg" in rec.scan else 0.0,
-                       float(rec.scan["in_dipper_kg"][-1]))
+                       float(rec.scan["in_dipper_kg"][-1]),
+                       float(np.max(rec.meta.get("lift_m", [0.0]))))
 
 
 def force_history(records: list[PassRecord], scenario, settings: DumpSettings,

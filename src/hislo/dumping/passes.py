@@ -39,6 +39,7 @@ import numpy as np
 
 from hislo.dumping.geometry import (DipperGeometry, PartMesh, dipper_mesh, door_angle_rad,
                                     truck_body_mesh)
+from hislo.dumping.motion import DipperMotion
 from hislo.dumping.settings import DumpSettings
 from hislo.dumping.setup import DipperFill, dem_materials, time_step_s
 from hislo.errors import SimulationError
@@ -76,31 +77,49 @@ def build_geometry(scenario, settings: DumpSettings, fill: DipperFill | None = N
     wall = sh.dipper_height_m
     if fill is not None:
         wall = max(wall, fill.surface_height_m + 2 * r_hi + 0.2)
-    y_d = settings.dipper_y_m
-    if y_d is None:
-        gs = settings.geometry_scale
-        y_d = (0.3 - 0.5) * sh.dipper_length_m * gs + sh.door_length_m * gs * math.cos(
-            min(sh.door_open_angle_rad, math.pi / 2))
-    dip = dipper_mesh(sh, dump_height_m=scenario.dump_height_m, centre_xy_m=(x_d, y_d),
-                      wall_height_m=wall, plan_scale=settings.geometry_scale)
     th1 = min(sh.door_open_angle_rad, math.pi / 2)
     open_tip = scenario.dump_height_m - sh.door_length_m * settings.geometry_scale * (
         math.sin(th1) - math.sin(sh.door_closed_angle_rad))
+    y_d = settings.dipper_y_m
+    if y_d is None:
+        y_d = aimed_dipper_y_m(scenario, settings, open_tip)
+    dip = dipper_mesh(sh, dump_height_m=scenario.dump_height_m, centre_xy_m=(x_d, y_d),
+                      wall_height_m=wall, plan_scale=settings.geometry_scale)
     lo, hi = body.bounds_m()
     dlo, dhi = dip.shell.bounds_m()
     half_w = tr.body_inside_width_m / 2
     ground = -tr.floor_height_m  # the ground, B - C below the lowest floor point
     dom_lo = (min(lo[0], dlo[0]) - 200.0, min(lo[1], dlo[1] - sh.door_length_m) - 200.0, ground - 0.5)
-    dom_hi = (max(hi[0], dhi[0]) + 200.0, max(hi[1], dhi[1]) + 200.0, dhi[2] + 1.0)
+    dom_hi = (max(hi[0], dhi[0]) + 200.0, max(hi[1], dhi[1]) + 200.0, dhi[2] + 6.0)  # + hoist
     return DumpGeometry(body, dip, scenario.dump_height_m, tr.body_depth_m, open_tip,
                         np.array([lo[0], max(lo[1], -half_w)]), np.array([hi[0], min(hi[1], half_w)]),
                         dom_lo, dom_hi, floor_under_m(body, x_d, y_d), ground)
 
 
+def aimed_dipper_y_m(scenario, settings: DumpSettings, open_tip_z_m: float) -> float:
+    """Lateral dipper centre that lands the stream on the body's centreline [m].
+
+    The open door chutes the load towards the lip side (−y); the stream leaves the tip
+    with a horizontal drift speed u (``settings.stream_drift_m_s``) and falls for
+    t_f = √(2 (z_tip − C/2)/g) to the middle of the body depth. The open tip is placed at
+    y_tip = 0.3 l_d + u t_f (l_d the dipper length; 0.3 l_d is the spread of the load
+    sliding off the door), so that the landed load's centre falls near y = 0; the back of
+    the dipper is kept within ``settings.dipper_overhang_m`` of the body side.
+    """
+    sh, tr, gs = scenario.shovel, scenario.truck, settings.geometry_scale
+    ln, ld = sh.dipper_length_m * gs, min(sh.door_length_m * gs, sh.dipper_length_m * gs)
+    reach = ld * math.cos(min(sh.door_open_angle_rad, math.pi / 2))
+    t_fall = math.sqrt(2.0 * max(open_tip_z_m - 0.5 * tr.body_depth_m, 0.0) / GRAVITY_M_S2)
+    y_tip = 0.3 * ln + settings.stream_drift_m_s * t_fall
+    y_tip = min(y_tip, tr.body_inside_width_m / 2 + settings.dipper_overhang_m - reach)
+    return y_tip + reach - ln / 2
+
+
 class Scanner:
     """Per-particle bookkeeping of a pass from periodic scans of the particle states."""
 
-    FIELDS = ("rim_t", "rim_vz", "exit_t", "exit_vz", "arrive_t", "arrive_vz", "vmax_down")
+    FIELDS = ("rim_t", "rim_vz", "exit_t", "exit_vz", "arrive_t", "arrive_vz", "vmax_down",
+              "lift_m")
 
     def __init__(self, n: int, is_new: np.ndarray, geo: DumpGeometry, masses_kg: np.ndarray,
                  radii_m: np.ndarray, settings: DumpSettings, t_offset_s: float):
@@ -116,6 +135,7 @@ class Scanner:
         self.arrive_vz = np.full(n, np.nan)
         self.vmax_down = np.zeros(n)
         self.rows: list[tuple] = []
+        self.lift_m = 0.0  # hoist of the dipper at the scan: the discharge plane rises with it
 
     def in_body_plan(self, p) -> np.ndarray:
         lo, hi = self.geo.body_lo_xy_m, self.geo.body_hi_xy_m
@@ -126,16 +146,17 @@ class Scanner:
         t = t_local + self.t0
         z, vz = p[:, 2], v[:, 2]
         plan = self.in_body_plan(p)
+        tip = self.geo.open_tip_z_m + self.lift_m
         if self.prev_z is not None:
             frac = lambda lvl: np.clip((self.prev_z - lvl) / np.maximum(self.prev_z - z, 1e-12), 0, 1)
             dt = t - self.prev_t
             for lvl, t_arr, v_arr in ((self.geo.rim_z_m, self.rim_t, self.rim_vz),
-                                      (self.geo.open_tip_z_m, self.exit_t, self.exit_vz)):
+                                      (tip, self.exit_t, self.exit_vz)):
                 cross = np.isnan(t_arr) & (self.prev_z > lvl) & (z <= lvl) & plan
                 t_arr[cross] = self.prev_t + frac(lvl)[cross] * dt
                 if v_arr is not None:
                     v_arr[cross] = vz[cross] + GRAVITY_M_S2 * (1 - frac(lvl)[cross]) * dt
-        below = z < self.geo.open_tip_z_m
+        below = z < tip
         falling = below & np.isnan(self.arrive_t)
         self.vmax_down = np.where(falling, np.maximum(self.vmax_down, -vz), self.vmax_down)
         speed = np.linalg.norm(v, axis=1)
@@ -179,6 +200,7 @@ class Scanner:
     def restore(self, st: dict) -> None:
         for f in self.FIELDS:
             setattr(self, f, np.array(st[f]))
+        self.lift_m = float(self.lift_m)
         self.rows = [tuple(r) for r in np.asarray(st["rows"])]
         prev = np.asarray(st["prev"])
         self.prev_t = float(prev[0])
@@ -243,6 +265,8 @@ class PassRecord:
                                       self.steps, self.wall_s, self.dt_s, self.bed_relaxation_N,
                                       float(bool(self.meta.get("bed_history_kept", False)))])
         arrays["bed_history_note"] = np.array(str(self.meta.get("bed_history_note", "")))
+        arrays["lift_t_s"] = np.asarray(self.meta.get("lift_t_s", [0.0, 1.0]), float)
+        arrays["lift_m"] = np.asarray(self.meta.get("lift_m", [0.0, 0.0]), float)
         buf = io.BytesIO()
         np.savez(buf, **arrays)
         write_bytes_atomic(path, buf.getvalue())
@@ -261,7 +285,9 @@ class PassRecord:
                    d["is_new"].astype(bool), pick("final__"), opt(s[3]), opt(s[4]), float(s[5]),
                    int(s[6]), float(s[7]), float(s[8]), float(s[9]),
                    meta={"bed_history_kept": bool(s[10]) if s.size > 10 else False,
-                         "bed_history_note": str(d.get("bed_history_note", ""))})
+                         "bed_history_note": str(d.get("bed_history_note", "")),
+                         "lift_t_s": d.get("lift_t_s", np.array([0.0, 1.0])),
+                         "lift_m": d.get("lift_m", np.zeros(2))})
 
 
 ProgressHook = Callable[[dict], None]
@@ -314,7 +340,7 @@ def build_pass_system(scenario, settings: DumpSettings, geo: DumpGeometry, fill:
     sim.add_plane("ground", point_m=(0.0, 0.0, geo.ground_z_m), normal=(0.0, 0.0, 1.0),
                   material="rock")  # the pit floor: spilled rock comes to rest on it
     sim.add_mesh("dipper", geo.dipper.shell.vertices_m, geo.dipper.shell.faces,
-                 material="steel", motion=Fixed())
+                 material="steel", motion=shell_motion(geo))  # moving: it can be hoisted
     sim.add_mesh("door", geo.dipper.door.vertices_m, geo.dipper.door.faces, material="steel",
                  motion=door_motion(sh, settings, geo, door_open_s, 0.0))
     sim.initialise()
@@ -322,33 +348,38 @@ def build_pass_system(scenario, settings: DumpSettings, geo: DumpGeometry, fill:
 
 
 def door_motion(shovel, settings: DumpSettings, geo: DumpGeometry, door_open_s: float,
-                pass_start_s: float):
+                pass_start_s: float, lift_table=None) -> "DipperMotion":
     """The door's rotation about the hinge for one pass: closed until ``door_open_s``
-    after ``pass_start_s`` (system time [s]), then ``settings.door_law``."""
-    from hislo.dem import Rotation
-
+    after ``pass_start_s`` (system time [s]), then ``settings.door_law``; hoisted with the
+    dipper by ``lift_table``."""
     t_tab = np.linspace(0.0, settings.pass_max_s + door_open_s + 1.0, 2001)
     ang = door_angle_rad(shovel, t_tab - door_open_s, law=settings.door_law) \
         - shovel.door_closed_angle_rad
-    return Rotation(axis=tuple(geo.dipper.hinge_axis), point_m=tuple(geo.dipper.hinge_point_m),
-                    angle_table=(t_tab, ang), start_s=pass_start_s)
+    return DipperMotion(geo.dipper.hinge_point_m, geo.dipper.hinge_axis, (t_tab, ang),
+                        pass_start_s, lift_table)
+
+
+def shell_motion(geo: DumpGeometry, lift_table=None) -> "DipperMotion":
+    """The dipper shell: no rotation, hoisted by ``lift_table``."""
+    return DipperMotion(geo.dipper.hinge_point_m, geo.dipper.hinge_axis, None, 0.0, lift_table)
 
 
 def continuation_blocked(sim, geo: DumpGeometry, new_positions_m, new_radii_m) -> str:
-    """Why the next load cannot be added to ``sim`` ('' when it can): spheres left where
-    the closed door swings back to or where the new fill goes."""
+    """Why the next load cannot be added to ``sim`` ('' when it can): spheres left in the
+    closed dipper (above its closed door), where the next load goes."""
     from scipy.spatial import cKDTree
 
     p, r = np.asarray(sim.positions_m), np.asarray(sim.radii_m)
     d = geo.dipper
     pad = float(r.max()) + 0.05
+    z_door = min(float(d.door_tip_closed_m[2]), float(d.hinge_point_m[2]))
     door_len = float(np.linalg.norm(d.hinge_point_m[1:] - d.door_tip_closed_m[1:]))
-    lo = np.array([d.inside_lo_m[0] - pad, d.hinge_point_m[1] - door_len - pad, geo.open_tip_z_m - pad])
+    lo = np.array([d.inside_lo_m[0] - pad, d.hinge_point_m[1] - door_len - pad, z_door - pad])
     hi = np.array([d.inside_hi_m[0] + pad, d.inside_hi_m[1] + pad, d.inside_hi_m[2] + pad])
     near = np.all((p > lo) & (p < hi), axis=1)
     if near.any():
-        return (f"{int(near.sum())} spheres of the previous pass are still in the dipper or on "
-                "its open door, where the closed door and the next load go")
+        return (f"{int(near.sum())} spheres of the previous pass are still in the dipper, "
+                "where the closed door and the next load go")
     dist, _ = cKDTree(p).query(new_positions_m, k=1)
     if np.any(dist < np.asarray(new_radii_m) + float(r.max())):
         return "spheres of the previous pass lie where the next load is placed"
@@ -361,9 +392,69 @@ def _continue_system(sim, scenario, settings: DumpSettings, geo: DumpGeometry,
     new_p = fill.positions_m + geo.dipper.door_tip_closed_m
     n_old = sim.n_particles
     t0 = float(sim.time_s)
+    sim.set_motion("dipper", shell_motion(geo))  # back at the dumping height, closed
     sim.set_motion("door", door_motion(scenario.shovel, settings, geo, door_open_s, t0))
     sim.add_particles(new_p, fill.radii_m, material="rock")
     return np.r_[np.zeros(n_old, bool), np.ones(fill.n, bool)], t0
+
+
+class _Hoist:
+    """The operator's hoist while dumping (``DumpSettings.hoist = "pile"``).
+
+    At every scan after the door starts to open and until the dipper is empty, the crest
+    of the load under the door's footprint (highest sphere top, spheres at rest below the
+    discharge plane) is compared with the open door's tip: when the tip is less than
+    ``shovel.clearance_margin_m`` above it, the dipper (shell and door) is hoisted towards
+    that clearance at no more than ``settings.hoist_speed_m_s`` — the rule of the
+    clearance check (``hislo.scenario.clearance``) applied to the pile instead of the
+    empty body's rim. It never lowers the dipper during a pass.
+    """
+
+    def __init__(self, scenario, settings, geo, sim, is_new, lift, door_open_s, t_sim0):
+        self.on = settings.hoist == "pile"
+        self.settings, self.geo, self.sh = settings, geo, scenario.shovel
+        self.is_new, self.lift, self.door_open, self.t0 = is_new, lift, door_open_s, t_sim0
+        self.r = np.asarray(sim.radii_m)
+        d = geo.dipper
+        door_len = float(np.linalg.norm(d.hinge_point_m[1:] - d.door_tip_closed_m[1:]))
+        self.lo = np.array([d.inside_lo_m[0], d.hinge_point_m[1] - door_len])
+        self.hi = np.array([d.inside_hi_m[0], d.hinge_point_m[1]])
+        self.margin = float(scenario.shovel.clearance_margin_m)
+
+    def lift_at(self, t_sys: float) -> float:
+        return float(np.interp(t_sys, self.lift["t"], self.lift["z"]))
+
+    def update(self, sim, p, v, scanner, empty: bool) -> None:
+        t = float(sim.time_s)
+        if not self.on or empty or t - self.t0 < self.door_open:
+            return
+        z_now = self.lift_at(t)
+        tip = self.geo.open_tip_z_m + z_now
+        foot = (p[:, 0] > self.lo[0]) & (p[:, 0] < self.hi[0]) & (p[:, 1] > self.lo[1]) & \
+            (p[:, 1] < self.hi[1])
+        slow = np.linalg.norm(v, axis=1) < 0.5
+        pile = foot & slow & (p[:, 2] < tip) & ~(self.is_new & np.isnan(scanner.exit_t))
+        if not pile.any():
+            return
+        crest = float(np.max(p[pile, 2] + self.r[pile]))
+        need = crest + self.margin - self.geo.open_tip_z_m
+        if need <= z_now + 1e-3:
+            return
+        dt = self.settings.analysis_interval_s
+        z_next = min(need, z_now + self.settings.hoist_speed_m_s * dt)
+        if t > self.lift["t"][-1]:
+            self.lift["t"].append(t)
+            self.lift["z"].append(z_now)
+        self.lift["t"].append(t + dt)
+        self.lift["z"].append(z_next)
+        table = (np.array(self.lift["t"]), np.array(self.lift["z"]))
+        sim.set_motion("dipper", shell_motion(self.geo, table))
+        sim.set_motion("door", door_motion(self.sh, self.settings, self.geo, self.door_open,
+                                           self.t0, table))
+
+    @property
+    def max_lift_m(self) -> float:
+        return float(max(self.lift["z"]))
 
 
 def run_pass(scenario, settings: DumpSettings, geo: DumpGeometry, fill: DipperFill,
@@ -434,6 +525,11 @@ def run_pass(scenario, settings: DumpSettings, geo: DumpGeometry, fill: DipperFi
                      settled=None if not np.isfinite(c[1]) else float(c[1]),
                      done=None if not np.isfinite(c[2]) else float(c[2]))
 
+    lift = {"t": [t_sim0 - 1.0, t_sim0], "z": [0.0, 0.0]}  # hoist table, system time
+    if resumed and "lift" in st:
+        lift = {"t": list(st["lift"][0]), "z": list(st["lift"][1])}
+    state["lift"] = lift
+    hoist = _Hoist(scenario, settings, geo, sim, is_new, lift, door_open, t_sim0)
     taken: set = set(st["snaps"].tolist()) if resumed and "snaps" in st else set()
     state["taken"] = taken
     new_mass = float(masses[is_new].sum())
@@ -449,7 +545,9 @@ def run_pass(scenario, settings: DumpSettings, geo: DumpGeometry, fill: DipperFi
     def on_scan(s) -> bool:
         p, v = np.asarray(s.positions_m), np.asarray(s.velocities_m_s)
         tl = local(s)
+        scanner.lift_m = hoist.lift_at(float(s.time_s))
         scanner.scan(tl, p, v)
+        hoist.update(s, p, v, scanner, state["done"] is not None)
         row = scanner.rows[-1]
         t_glob = row[0]
         if tl >= door_open + 0.5 * sh.door_opening_time_s:
@@ -505,7 +603,9 @@ def run_pass(scenario, settings: DumpSettings, geo: DumpGeometry, fill: DipperFi
     snap("end", sim, local(sim) + t_offset_s)
     rec = _collect(sim, scanner, index, t_offset_s, door_open, state, masses, is_new,
                    settings, dt, wall, t_sim0, step0)
-    rec.meta.update(bed_history_kept=kept, bed_history_note=blocked)
+    rec.meta.update(bed_history_kept=kept, bed_history_note=blocked,
+                    lift_t_s=np.asarray(lift["t"]) - t_sim0 + t_offset_s,
+                    lift_m=np.asarray(lift["z"]))
     if work_dir is not None:
         try:
             sim.save_checkpoint(work_dir / f"pass{index}.end.ckpt.npz")
@@ -530,6 +630,7 @@ def _save_checkpoint(sim, ckpt: Path, scan_ckpt: Path, scanner: Scanner, is_new,
     st["pass"] = state["pass"]
     st["step0"] = np.array([state["step0"]])
     st["blocked"] = np.array(state["blocked"])
+    st["lift"] = np.array([state["lift"]["t"], state["lift"]["z"]], float)
     st["snaps"] = np.array(sorted(state.get("taken", ())), dtype="U32")
     buf = io.BytesIO()
     np.savez(buf, **st)

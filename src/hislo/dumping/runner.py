@@ -257,6 +257,7 @@ def passes_table(figs: list[PassFigures]) -> dict[str, list]:
         "mass_kg": [f.mass_kg for f in figs],
         "spilled_total_kg": [f.spilled_kg for f in figs],
         "retained_in_dipper_kg": [f.retained_in_dipper_kg for f in figs],
+        "dipper_hoist_m": [f.dipper_hoist_m for f in figs],
         "door_open_s": [f.door_open_s for f in figs],
         "first_contact_s": [f.first_contact_s for f in figs],
         "peak_s": [f.peak_s for f in figs],

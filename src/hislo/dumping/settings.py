@@ -55,10 +55,20 @@ class DumpSettings(BaseModel):
         description="Dipper centre behind the front wall, as a fraction of the body's "
                     "floor length (first passes go to the front half) [-].")
     dipper_y_m: float | None = Field(None, ge=-3, le=3,
-        description="Dipper centre, lateral [m]. None: placed so that the tip of the open "
-                    "door is 0.3 dipper lengths left of the centreline, because the open "
-                    "door chutes the load towards the lip side (-y) and the operator aims "
-                    "the stream at the middle of the body.")
+        description="Dipper centre, lateral [m]. None: aimed so that the landed load is "
+                    "centred on the body (hislo.dumping.passes.aimed_dipper_y_m): the open "
+                    "door chutes the load towards the lip side (-y), so the open tip is "
+                    "placed 0.3 dipper lengths + stream_drift_m_s x fall time left (+y) of "
+                    "the centreline.")
+    stream_drift_m_s: float = Field(1.0, ge=0, le=5,
+        description="Horizontal speed (towards the lip side) with which the stream leaves "
+                    "the open door, for aiming the dipper [m/s]; 1.0 m/s is what the "
+                    "full-size runs of 2026-12-13 gave (pass-1 load centre 0.78 / 0.44 m "
+                    "towards -y at H_t = 7.33 / 4.90 m with the tip at 0.3 dipper "
+                    "lengths).")
+    dipper_overhang_m: float = Field(0.5, ge=0, le=3,
+        description="Largest distance the back of the dipper may stand beyond the body "
+                    "side when it is aimed [m].")
     fill_porosity: float = Field(0.66, ge=0.45, le=0.85,
         description="Porosity of the loose random placement that is settled in the "
                     "dipper (random placement cannot reach the packed 0.33) [-].")
@@ -93,6 +103,15 @@ class DumpSettings(BaseModel):
                     "the dipper): the fresh system's bed re-mobilises the tangential "
                     "contact forces it did not carry over [s]. Not used when the bed "
                     "keeps its contact histories (the normal case).")
+    hoist: Literal["pile", "none"] = Field("pile",
+        description="'pile': while the dipper dumps, it is hoisted whenever the open door's "
+                    "tip comes closer than shovel.clearance_margin_m to the crest of the "
+                    "load under it (an operator keeps the door clear of the pile); 'none': "
+                    "the dipper stays at the dumping height (the door may open into the "
+                    "pile and choke the stream at low heights).")
+    hoist_speed_m_s: float = Field(1.0, gt=0, le=5,
+        description="Largest hoisting speed of the dipper while it dumps [m/s] (hislo "
+                    "assumption, no source: a gentle lift, slower than a full-speed hoist).")
     pass_max_s: float = Field(20.0, gt=0, le=300,
         description="Longest simulated time of one pass from the door opening [s].")
     settled_speed_m_s: float = Field(0.1, gt=0, le=2,

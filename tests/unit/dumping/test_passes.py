@@ -118,8 +118,10 @@ def test_second_pass_is_added_to_the_settled_bed(mini_run):
     assert r2.door_open_s - r2.t_offset_s == pytest.approx(mini_settings_door_delay(), abs=1e-9)
     before = (r2.time_s - r2.t_offset_s) < (r2.door_open_s - r2.t_offset_s)
     fz = -r2.force_N["body"][before, 2]
+    n = len(fz) // 20 * 20
+    fz = fz[:n].reshape(-1, 20).mean(axis=1)  # 20 ms means (single-sphere rattle averaged)
     w_bed = GRAVITY_M_S2 * (r1.masses_kg.sum() - r1.scan["spilled_kg"][-1])
-    assert np.abs(fz - w_bed).max() < 0.02 * w_bed  # no jump when the load is added
+    assert np.abs(fz - w_bed).max() < 0.01 * w_bed  # no jump when the load is added
 
 
 def mini_settings_door_delay():
