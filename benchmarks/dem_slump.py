@@ -18,7 +18,7 @@ import argparse
 import json
 import sys
 import time
-import tracemalloc
+import resource
 
 import numpy as np
 
@@ -60,13 +60,10 @@ def run(bed: str, steps: int, threads: int | None, thread_wait: str = "bounded")
     t0 = time.perf_counter()
     sim.initialise()  # compiles (or loads the cache) and evaluates the first forces
     t_init = time.perf_counter() - t0
-    tracemalloc.start()
     t0, c0 = time.perf_counter(), time.process_time()
     sim.advance(steps=steps)
     loop = time.perf_counter() - t0
     loop_cpu = time.process_time() - c0
-    _, peak = tracemalloc.get_traced_memory()
-    tracemalloc.stop()
     rec = sim.tracker("floor")
     x = sim.positions_m
     step_of = np.round(rec.time_s / sim.settings.dt_s).astype(int)
@@ -89,7 +86,10 @@ def run(bed: str, steps: int, threads: int | None, thread_wait: str = "bounded")
         "kinetic_energy_J": sim.kinetic_energy_J(),
         "neighbour_rebuilds": int(sim.a["istat"][3]),
         "listed_pairs_per_particle": float(sim.a["prow"][-1] / len(rad)),
-        "python_peak_alloc_MB": peak / 1e6,
+        # memory without slowing the timed loop (tracemalloc would hook every allocation)
+        "engine_arrays_MB": sum(v.nbytes for v in sim.a.values()
+                                if isinstance(v, np.ndarray)) / 1e6,
+        "peak_rss_MB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e3,
     }
 
 
