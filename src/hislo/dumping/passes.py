@@ -161,9 +161,10 @@ class Scanner:
         self.vmax_down = np.where(falling, np.maximum(self.vmax_down, -vz), self.vmax_down)
         speed = np.linalg.norm(v, axis=1)
         rest = speed < self.settings.settled_speed_m_s
-        # stopped by floor, wall or pile; or found at rest in the body (a gentle landing)
+        # stopped by floor, wall or pile; or found at rest in the body below the door's
+        # tip (a gentle landing: a heap grown up to a hoisted door, spheres creeping out)
         arrive = falling & (((self.vmax_down > 1.0) & (-vz < 0.5 * self.vmax_down))
-                            | (rest & plan & (z < self.geo.rim_z_m + 1.0)))
+                            | (rest & plan))
         self.arrive_t[arrive] = t
         self.arrive_vz[arrive] = -self.vmax_down[arrive]
         arrived = ~np.isnan(self.arrive_t) & below & plan & (z > -0.2)

@@ -109,14 +109,20 @@ def comparison_rows(results: dict[float, DumpResult]) -> dict[str, list]:
             ("pass1_peak_kN", f1.peak_dynamic_N / 1e3, th and th[0], mf_p1, f1.mf_peak_dynamic_N / 1e3,
              f"the DEM dipper empties in {dur:.2f} s (10-90 % of the mass past the rim) against "
              f"the thesis's eps = 1.28 s; momentum flux m v / T scales with 1/T, and the same "
-             f"model fed with the DEM's own discharge gives {f1.mf_peak_dynamic_N / 1e3:.0f} kN"),
+             f"model fed with the DEM's own discharge gives {f1.mf_peak_dynamic_N / 1e3:.0f} kN; "
+             f"the duration is set by the door swing (0 to 45 deg in 1.0 s, a catalogue "
+             f"estimate) and the flow through the opening, not by the packing (fill porosity "
+             f"{res.fill.porosity:.3f} in the bulk: the 0.45-0.52 loose fill emptied as fast)"),
             ("pass2_peak_kN", f2.peak_dynamic_N / 1e3, th and th[3], mf_p2, f2.mf_peak_dynamic_N / 1e3,
              "as pass 1 (discharge duration); the pile of pass 1 under the dipper shortens the "
              f"fall; {f2.spilled_kg / 1e3:.1f} t of the two passes rolled off the heap onto the "
-             f"ground" + (f" and {f2.retained_in_dipper_kg / 1e3:.1f} t stayed on the open door: "
-                          "the heap reaches the door tip, the stream is choked and the "
-                          "free-fall momentum flux of its discharge no longer applies"
-                          if f2.retained_in_dipper_kg > 0.01 * f2.mass_kg else "")),
+             f"ground" + (f"; the dipper was hoisted {f2.dipper_hoist_m:.2f} m while dumping to "
+                          "keep the open door clear of the heap (the thesis keeps H_t)"
+                          if f2.dipper_hoist_m > 0.01 else "")
+             + (f" and {f2.retained_in_dipper_kg / 1e3:.1f} t stayed on the open door: "
+                "the heap reaches the door tip, the stream is choked and the "
+                "free-fall momentum flux of its discharge no longer applies"
+                if f2.retained_in_dipper_kg > 0.01 * f2.mass_kg else "")),
             ("static_load_kN", f1.static_after_N / 1e3, th and th[2], weight_kN, weight_kN,
              f"the thesis's 438 kN is half the weight of 100 short tons (90,718.5 kg x 9.81 = "
              f"{weight_kN:.0f} kN); the DEM load at rest equals the weight"),
@@ -149,8 +155,10 @@ def comparison_rows(results: dict[float, DumpResult]) -> dict[str, list]:
                  "off its plots; e = 0.3 and rolling resistance make the bed come to rest sooner"),
                 ("pass2_first_contact_after_pass1_done_s",
                  f2.first_contact_s - (f1.shovel_done_s or f1.first_contact_s),
-                 tl[4] - tl[2], None, None, "30 s swing in both, plus hislo's 0.5 s bed "
-                 "relaxation and the fall time; the thesis's refill settling is not given"),
+                 tl[4] - tl[2], None, None, "30 s swing in both, plus the door delay and the "
+                 "fall time" + ("" if res.records[1].meta.get("bed_history_kept") else
+                                " and hislo's 0.5 s bed relaxation (fresh system)")
+                 + "; the thesis's refill settling is not given"),
             ]
         for q, ours, thesis, mfc, mfd, why in rows:
             diff = None if not thesis or ours is None else 100 * (ours - thesis) / thesis

@@ -66,9 +66,11 @@ class DumpSettings(BaseModel):
                     "full-size runs of 2026-12-13 gave (pass-1 load centre 0.78 / 0.44 m "
                     "towards -y at H_t = 7.33 / 4.90 m with the tip at 0.3 dipper "
                     "lengths).")
-    dipper_overhang_m: float = Field(0.5, ge=0, le=3,
+    dipper_overhang_m: float = Field(1.0, ge=0, le=3,
         description="Largest distance the back of the dipper may stand beyond the body "
-                    "side when it is aimed [m].")
+                    "side when it is aimed [m] (the door's hinge end, from which little "
+                    "falls; 0.5 m left the H_t = 7.33 m load 0.4 m off centre and 4.8 t "
+                    "spilled, 1.0 m centred it and 1.9 t spilled).")
     fill_porosity: float = Field(0.66, ge=0.45, le=0.85,
         description="Porosity of the loose random placement that is settled in the "
                     "dipper (random placement cannot reach the packed 0.33) [-].")
