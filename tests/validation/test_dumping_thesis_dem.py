@@ -1,19 +1,24 @@
 """Ali (2016) section 6.2, Tables 6.3-6.7: the two-pass DEM at full size (slow path).
 
-Full size: 90,718.5 kg a pass (about 3,890 spheres of r 0.10-0.15 m, Table 5.2), both
+Full size: 90,718.5 kg a pass (about 3,900 spheres of r 0.10-0.15 m, Table 5.2), both
 passes, H_t = 7.33 m and 4.90 m (Tables 4.2 and 4.8). Minutes per height: marked slow.
 What is asserted, with its source:
 - static load after pass 1 = weight of 100 short tons, 890 kN (g = 9.81, Table 4.1),
   within 0.5 %; the thesis's 438 kN (Table 6.4) is half of it (reference README);
 - the reference columns of tables_6_3_to_6_5 / 6_6_6_7 / dem_timeline are written exactly;
+- the fill is packed: bulk porosity <= 0.37 (Table 5.2's 0.32-0.33 is PFC's generation
+  target with overlapping balls; a random packing of these spheres reaches ~0.36,
+  docs/dumping.md), reported in each height's summary.json;
+- the load is discharged and stays in the body: nothing is left in the dipper or on the
+  door at either height (the dipper is hoisted over the pile where needed,
+  DumpSettings.hoist) and less than 2 % of the 181 t spills onto the ground;
+- pass 2 is added to pass 1's settled bed (its contact histories kept);
 - pass 2 is cushioned (peak below pass 1's) at 7.33 m (Table 6.5: 8.2-10.5 %); not asserted
-  at 4.90 m, where the heap reaches the open door and ~40 t of pass 2 stays on it (choked
-  stream: the pass-2 "peak" is then an avalanche, 510-557 kN either side of pass 1's in
-  two runs, docs/dumping.md);
+  at 4.90 m, where the second stream falls onto a heap that reaches the hoisted door;
 - the pass-1 peak falls with the height (Table 6.3: 838 -> 692 kN);
 - each pass-1 dynamic peak is within 25 % of the momentum flux of the same DEM discharge
-  (pass 2 only at 7.33 m: at 4.90 m the heap reaches the open door and the stream is
-  choked, docs/dumping.md).
+  (pass 2 only at 7.33 m: at 4.90 m the second load creeps out onto the heap right under
+  the door, no free fall, docs/dumping.md).
 """
 
 import csv
@@ -71,3 +76,19 @@ def test_dem_peaks_follow_momentum_flux_of_their_discharge(thesis_runs):
         if free_fall:
             assert float(r["hislo_dem"]) == pytest.approx(float(r["momentum_flux_dem_discharge"]),
                                                           rel=0.25)
+
+
+@pytest.mark.slow
+def test_fill_packed_discharged_and_kept_in_the_body(thesis_runs):
+    import json
+
+    out, _, _ = thesis_runs
+    for h in ("7.33", "4.90"):
+        run = out / f"dem_Ht_{h}m"
+        summ = json.loads((run / "summary.json").read_text())
+        assert summ["fill_porosity_achieved"] <= 0.37
+        assert summ["bed_contact_history_kept"] == [True]
+        rows = list(csv.DictReader(open(run / "passes.csv")))
+        for r in rows:
+            assert float(r["retained_in_dipper_kg"]) < 0.001 * 90718.5
+        assert float(rows[-1]["spilled_total_kg"]) < 0.02 * 2 * 90718.5

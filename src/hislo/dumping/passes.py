@@ -136,6 +136,7 @@ class Scanner:
         self.vmax_down = np.zeros(n)
         self.rows: list[tuple] = []
         self.lift_m = 0.0  # hoist of the dipper at the scan: the discharge plane rises with it
+        self.r_max = float(np.max(radii_m)) if len(radii_m) else 0.0
 
     def in_body_plan(self, p) -> np.ndarray:
         lo, hi = self.geo.body_lo_xy_m, self.geo.body_hi_xy_m
@@ -161,10 +162,13 @@ class Scanner:
         self.vmax_down = np.where(falling, np.maximum(self.vmax_down, -vz), self.vmax_down)
         speed = np.linalg.norm(v, axis=1)
         rest = speed < self.settings.settled_speed_m_s
-        # stopped by floor, wall or pile; or found at rest in the body below the door's
-        # tip (a gentle landing: a heap grown up to a hoisted door, spheres creeping out)
+        # stopped by floor, wall or pile; or found at rest in the body; or held slow
+        # (< 0.5 m/s) more than a radius below the door's tip, which a free fall from the
+        # tip cannot be (1.7 m/s after 0.15 m): a heap grown up to the door, the load
+        # creeping out onto it
+        held = (speed < 0.5) & (z < tip - self.r_max)
         arrive = falling & (((self.vmax_down > 1.0) & (-vz < 0.5 * self.vmax_down))
-                            | (rest & plan))
+                            | (rest & plan) | (held & plan))
         self.arrive_t[arrive] = t
         self.arrive_vz[arrive] = -self.vmax_down[arrive]
         arrived = ~np.isnan(self.arrive_t) & below & plan & (z > -0.2)
