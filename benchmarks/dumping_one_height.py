@@ -63,7 +63,8 @@ def main() -> None:
               f"{f.mf_peak_dynamic_N / 1e3:.0f} kN, settled {f.settled_s}, spilled "
               f"{f.spilled_kg:.0f} kg, left in dipper/on door {f.retained_in_dipper_kg:.0f} kg, "
               f"discharge {discharge_s(r):.2f} s (10-90 % past the rim / 0.8); bed history "
-              f"kept: {r.meta.get('bed_history_kept')}, dipper hoisted {f.dipper_hoist_m:.2f} m")
+              f"kept: {r.meta.get('bed_history_kept') if r.index > 1 else 'n/a (first pass)'}, "
+              f"dipper hoisted {f.dipper_hoist_m:.2f} m")
     print(f"total wall clock {wall:.1f} s = {wall / 60:.2f} min (the dipper fill is cached in "
           f"--out/work: a run into a fresh --out includes it)")
 

@@ -110,9 +110,10 @@ def comparison_rows(results: dict[float, DumpResult]) -> dict[str, list]:
              f"the DEM dipper empties in {dur:.2f} s (10-90 % of the mass past the rim) against "
              f"the thesis's eps = 1.28 s; momentum flux m v / T scales with 1/T, and the same "
              f"model fed with the DEM's own discharge gives {f1.mf_peak_dynamic_N / 1e3:.0f} kN; "
-             f"the duration is set by the door swing (0 to 45 deg in 1.0 s, a catalogue "
-             f"estimate) and the flow through the opening, not by the packing (fill porosity "
-             f"{res.fill.porosity:.3f} in the bulk: the 0.45-0.52 loose fill emptied as fast)"),
+             f"the duration is that of the load sliding out over the open door: neither the "
+             f"packing (fill porosity {res.fill.porosity:.3f} in the bulk; the 0.45-0.52 loose "
+             f"fill emptied as fast) nor the door swing (0.5 s instead of the catalogue's "
+             f"estimated 1.0 s: 1.94 s instead of 2.04 s at 7.33 m) brings it to 1.28 s"),
             ("pass2_peak_kN", f2.peak_dynamic_N / 1e3, th and th[3], mf_p2, f2.mf_peak_dynamic_N / 1e3,
              "as pass 1 (discharge duration); the pile of pass 1 under the dipper shortens the "
              f"fall; {f2.spilled_kg / 1e3:.1f} t of the two passes rolled off the heap onto the "
