@@ -128,3 +128,28 @@ def mini_settings_door_delay():
     from small_dumping import MINI_SETTINGS
 
     return MINI_SETTINGS["door_delay_s"]
+
+
+def test_run_interrupted_in_the_second_pass_resumes(mini_run, make_mini_settings, tmp_path,
+                                                    monkeypatch):
+    """Pass 2 runs in pass 1's system: its checkpoint carries the whole bed, the pass's
+    start time, the door law and the hoist table."""
+    from hislo.dumping import runner
+
+    scen, res = mini_run
+    st = make_mini_settings(checkpoint_interval_s=0.5)
+
+    def stop(self, info):  # Ctrl-C 1.2 s into pass 2
+        if info["pass"] == 2 and info["t_local_s"] > 1.2:
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(runner.LiveProgress, "__call__", stop)
+    with pytest.raises(KeyboardInterrupt):
+        runner.run_dumping(scen, st, tmp_path, progress=False)
+    assert (tmp_path / "work" / "pass2.ckpt.npz").is_file()
+    monkeypatch.undo()
+    again = runner.run_dumping(scen, st, tmp_path, write_files=False)
+    assert again.records[1].meta["bed_history_kept"]
+    assert again.records[1].steps == res.records[1].steps
+    np.testing.assert_allclose(again.history.vertical_total_N, res.history.vertical_total_N,
+                               rtol=1e-9, atol=1e-6)
