@@ -409,7 +409,8 @@ class _Hoist:
     At every scan after the door starts to open and until the dipper is empty, the crest
     of the load under the door's footprint (highest sphere top, spheres at rest below the
     discharge plane) is compared with the open door's tip: when the tip is less than
-    ``shovel.clearance_margin_m`` above it, the dipper (shell and door) is hoisted towards
+    ``settings.hoist_clearance_m`` (default ``shovel.clearance_margin_m``) above it, the
+    dipper (shell and door) is hoisted towards
     that clearance at no more than ``settings.hoist_speed_m_s`` — the rule of the
     clearance check (``hislo.scenario.clearance``) applied to the pile instead of the
     empty body's rim. It never lowers the dipper during a pass.
@@ -424,7 +425,8 @@ class _Hoist:
         door_len = float(np.linalg.norm(d.hinge_point_m[1:] - d.door_tip_closed_m[1:]))
         self.lo = np.array([d.inside_lo_m[0], d.hinge_point_m[1] - door_len])
         self.hi = np.array([d.inside_hi_m[0], d.hinge_point_m[1]])
-        self.margin = float(scenario.shovel.clearance_margin_m)
+        self.margin = float(scenario.shovel.clearance_margin_m if settings.hoist_clearance_m
+                            is None else settings.hoist_clearance_m)
 
     def lift_at(self, t_sys: float) -> float:
         return float(np.interp(t_sys, self.lift["t"], self.lift["z"]))

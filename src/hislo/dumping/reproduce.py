@@ -118,7 +118,11 @@ def comparison_rows(results: dict[float, DumpResult]) -> dict[str, list]:
              "as pass 1 (discharge duration); the pile of pass 1 under the dipper shortens the "
              f"fall; {f2.spilled_kg / 1e3:.1f} t of the two passes rolled off the heap onto the "
              f"ground" + (f"; the dipper was hoisted {f2.dipper_hoist_m:.2f} m while dumping to "
-                          "keep the open door clear of the heap (the thesis keeps H_t)"
+                          "keep the open door clear of the heap (the thesis keeps H_t), and "
+                          "the load pours out as a continuous column onto the heap just under "
+                          "the door, which carries part of the weight still in the dipper: the "
+                          "free-fall momentum flux of the discharge then falls short of the "
+                          "DEM's pass-2 peak"
                           if f2.dipper_hoist_m > 0.01 else "")
              + (f" and {f2.retained_in_dipper_kg / 1e3:.1f} t stayed on the open door: "
                 "the heap reaches the door tip, the stream is choked and the "

@@ -111,6 +111,10 @@ class DumpSettings(BaseModel):
                     "load under it (an operator keeps the door clear of the pile); 'none': "
                     "the dipper stays at the dumping height (the door may open into the "
                     "pile and choke the stream at low heights).")
+    hoist_clearance_m: float | None = Field(None, ge=0, le=5,
+        description="Clearance kept between the open door's tip and the pile crest by the "
+                    "hoist [m]; None: shovel.clearance_margin_m (0.15 m), the margin of the "
+                    "clearance check.")
     hoist_speed_m_s: float = Field(1.0, gt=0, le=5,
         description="Largest hoisting speed of the dipper while it dumps [m/s] (hislo "
                     "assumption, no source: a gentle lift, slower than a full-speed hoist).")
