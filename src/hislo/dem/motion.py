@@ -18,7 +18,7 @@ from hislo.errors import InputError
 Law = Callable[[np.ndarray], np.ndarray] | tuple
 
 
-def _law_values(law, t: np.ndarray, field: str, ncomp: int) -> tuple[np.ndarray, np.ndarray]:
+def law_values(law, t: np.ndarray, field: str, ncomp: int) -> tuple[np.ndarray, np.ndarray]:
     """Values and time derivatives of a law (callable of t, or (t_s, values) table)."""
     if callable(law):
         val = np.asarray(law(t), dtype=float)
@@ -51,7 +51,7 @@ def _law_values(law, t: np.ndarray, field: str, ncomp: int) -> tuple[np.ndarray,
     return val, rate
 
 
-def _rotation_matrices(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
+def rotation_matrices(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
     """Rodrigues rotation matrices (n, 3, 3) about the unit ``axis`` by ``angle`` [rad]."""
     k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
     s = np.sin(angle)[:, None, None]
@@ -59,7 +59,21 @@ def _rotation_matrices(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
     return np.eye(3)[None] + s * k[None] + (1 - c) * (k @ k)[None]
 
 
-def _pose_rows(R, T, omega, c, vc) -> np.ndarray:
+def pose_rows(R, T, omega, c, vc) -> np.ndarray:
+    """Pose rows (n, 21) of a rigid motion, the form :meth:`Motion.poses` returns.
+
+    Parameters
+    ----------
+    R : (n, 3, 3)
+        Rotation from the reference position.
+    T : (n, 3)
+        Translation after the rotation [m] (x = R x_ref + T).
+    omega : (n, 3)
+        Angular velocity [rad/s].
+    c, vc : (n, 3)
+        A point moving with the body (the centre of rotation) [m] and its velocity [m/s];
+        a wall point q moves at vc + omega x (q - c).
+    """
     n = R.shape[0]
     out = np.zeros((n, N_POSE))
     out[:, POSE_R:POSE_R + 9] = R.reshape(n, 9)
@@ -89,7 +103,7 @@ class Fixed(Motion):
     def poses(self, t: np.ndarray) -> np.ndarray:
         n = np.size(t)
         z = np.zeros((n, 3))
-        return _pose_rows(np.broadcast_to(np.eye(3), (n, 3, 3)), z, z, z, z)
+        return pose_rows(np.broadcast_to(np.eye(3), (n, 3, 3)), z, z, z, z)
 
 
 @dataclass(frozen=True)
@@ -123,11 +137,11 @@ class Translation(Motion):
             d = tau[:, None] * vel
             vd = np.where((t > self.start_s)[:, None], vel, 0.0)
         else:
-            d, vd = _law_values(self.displacement_m, tau, "Translation.displacement_m", 3)
+            d, vd = law_values(self.displacement_m, tau, "Translation.displacement_m", 3)
             vd = np.where((t > self.start_s)[:, None], vd, 0.0)
         n = t.size
         R = np.broadcast_to(np.eye(3), (n, 3, 3))
-        return _pose_rows(R, d, np.zeros((n, 3)), d, vd)
+        return pose_rows(R, d, np.zeros((n, 3)), d, vd)
 
 
 @dataclass(frozen=True)
@@ -166,13 +180,13 @@ class Rotation(Motion):
         t = np.atleast_1d(np.asarray(t, float))
         tau = np.maximum(t - self.start_s, 0.0)
         law = self.angle_rad if self.angle_rad is not None else self.angle_table
-        ang, rate = _law_values(law, tau, "Rotation.angle", 1)
+        ang, rate = law_values(law, tau, "Rotation.angle", 1)
         rate = np.where(t > self.start_s, rate, 0.0)
         u = np.asarray(self.axis, float)
         u = u / np.linalg.norm(u)
         p = np.asarray(self.point_m, float)
-        R = _rotation_matrices(u, ang)
+        R = rotation_matrices(u, ang)
         T = p[None] - R @ p
         n = t.size
-        return _pose_rows(R, T, rate[:, None] * u[None], np.broadcast_to(p, (n, 3)),
+        return pose_rows(R, T, rate[:, None] * u[None], np.broadcast_to(p, (n, 3)),
                           np.zeros((n, 3)))

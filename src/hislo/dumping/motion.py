@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hislo.dem.motion import Motion, _law_values, _pose_rows, _rotation_matrices
+from hislo.dem.motion import Motion, law_values, pose_rows, rotation_matrices
 
 
 class DipperMotion(Motion):
@@ -42,14 +42,14 @@ class DipperMotion(Motion):
         t = np.atleast_1d(np.asarray(t, float))
         if self.angle_table is not None:
             tau = np.maximum(t - self.start_s, 0.0)
-            ang, rate = _law_values(self.angle_table, tau, "DipperMotion.angle", 1)
+            ang, rate = law_values(self.angle_table, tau, "DipperMotion.angle", 1)
             rate = np.where(t > self.start_s, rate, 0.0)
         else:
             ang, rate = np.zeros(t.size), np.zeros(t.size)
-        z, zrate = _law_values(self.lift_table, t, "DipperMotion.lift", 1)
+        z, zrate = law_values(self.lift_table, t, "DipperMotion.lift", 1)
         p = self.hinge_point_m
         c = p[None] + z[:, None] * np.array([0.0, 0.0, 1.0])[None]
-        R = _rotation_matrices(self.axis, ang)
+        R = rotation_matrices(self.axis, ang)
         T = c - R @ p
         vc = zrate[:, None] * np.array([0.0, 0.0, 1.0])[None]
-        return _pose_rows(R, T, rate[:, None] * self.axis[None], c, vc)
+        return pose_rows(R, T, rate[:, None] * self.axis[None], c, vc)

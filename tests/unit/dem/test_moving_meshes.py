@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from hislo.dem import DemSettings, DemSystem, Fixed, Rotation, Translation, rectangle_mesh
-from hislo.dem.motion import _rotation_matrices
+from hislo.dem.motion import rotation_matrices
 from hislo.errors import InputError
 
 from .conftest import rock
@@ -28,7 +28,7 @@ def test_rotation_pose_and_rate_from_table_and_callable():
     rot_t = Rotation(axis=(0, 2, 0), point_m=(1, 0, 2), angle_table=([0, 1, 2], [0, 0.3, 1.2]))
     t = np.array([1.0, 1.5])
     pc, pt = rot_c.poses(t), rot_t.poses(t)
-    Rm = _rotation_matrices(np.array([0, 1.0, 0]), np.array([0.3, 0.675]))
+    Rm = rotation_matrices(np.array([0, 1.0, 0]), np.array([0.3, 0.675]))
     assert np.allclose(pc[:, :9].reshape(-1, 3, 3), Rm)
     assert np.allclose(pc[:, 12:15], [[0, 0.6, 0], [0, 0.9, 0]], atol=1e-6)  # d(theta)/dt
     assert np.allclose(pt[1, 12:15], [0, 0.9, 0])      # table slope on [1, 2]
