@@ -11,27 +11,35 @@ I32 = np.int32
 I64 = np.int64
 
 
-def _particles(system, a: dict) -> None:
+def _particle_rows(system, batches, first_id: int) -> dict:
+    """Per-particle arrays of ``batches`` (state, mass properties, ids from ``first_id``,
+    zero forces, free wall-contact slots): the rows the kernels read for each sphere."""
     names = list(system.materials)
-    b = system._batches
-    a["x"] = np.ascontiguousarray(np.vstack([q.positions for q in b]))
-    a["v"] = np.ascontiguousarray(np.vstack([q.velocities for q in b]))
-    a["w"] = np.ascontiguousarray(np.vstack([q.omegas for q in b]))
-    a["rad"] = np.concatenate([q.radii for q in b])
-    a["mat"] = np.concatenate([np.full(len(q.radii), names.index(q.material), I32) for q in b])
-    dens = np.array([system.materials[names[m]].density_kg_m3 for m in range(len(names))])
-    a["mass"] = dens[a["mat"]] * 4.0 / 3.0 * np.pi * a["rad"] ** 3
-    a["invm"] = 1.0 / a["mass"]
-    a["invI"] = 1.0 / (0.4 * a["mass"] * a["rad"] ** 2)
-    n = a["x"].shape[0]
-    a["f"] = np.zeros((n, 3))
-    a["tq"] = np.zeros((n, 3))
-    a["pid"] = np.arange(n, dtype=I64)
-    a["xref"] = a["x"].copy()
+    dens = np.array([system.materials[nm].density_kg_m3 for nm in names])
+    rows = {"x": np.vstack([q.positions for q in batches]),
+            "v": np.vstack([q.velocities for q in batches]),
+            "w": np.vstack([q.omegas for q in batches]),
+            "rad": np.concatenate([q.radii for q in batches]),
+            "mat": np.concatenate([np.full(len(q.radii), names.index(q.material), I32)
+                                   for q in batches])}
+    n = rows["x"].shape[0]
+    rows["mass"] = dens[rows["mat"]] * 4.0 / 3.0 * np.pi * rows["rad"] ** 3
+    rows["invm"] = 1.0 / rows["mass"]
+    rows["invI"] = 1.0 / (0.4 * rows["mass"] * rows["rad"] ** 2)
+    rows["f"] = np.zeros((n, 3))
+    rows["tq"] = np.zeros((n, 3))
+    rows["pid"] = np.arange(first_id, first_id + n, dtype=I64)
+    rows["xref"] = rows["x"].copy()
     maxw = system.settings.max_wall_contacts
-    a["ws_wall"] = np.full((n, maxw), -1, I32)
-    a["ws_cp"] = np.zeros((n, maxw, 3))
-    a["ws_h"] = np.zeros((n, maxw, 3))
+    rows["ws_wall"] = np.full((n, maxw), -1, I32)
+    rows["ws_cp"] = np.zeros((n, maxw, 3))
+    rows["ws_h"] = np.zeros((n, maxw, 3))
+    return rows
+
+
+def _particles(system, a: dict) -> None:
+    for key, arr in _particle_rows(system, system._batches, 0).items():
+        a[key] = np.ascontiguousarray(arr)
 
 
 def append_particles(system, batch) -> None:
@@ -44,20 +52,9 @@ def append_particles(system, batch) -> None:
     every existing pair's history over to the new list.
     """
     a = system.a
-    names = list(system.materials)
     n_old, k = a["x"].shape[0], len(batch.radii)
-    m = names.index(batch.material)
-    dens = system.materials[batch.material].density_kg_m3
-    mass = dens * 4.0 / 3.0 * np.pi * batch.radii ** 3
-    new = {"x": batch.positions, "v": batch.velocities, "w": batch.omegas,
-           "rad": batch.radii, "mat": np.full(k, m, I32), "mass": mass, "invm": 1.0 / mass,
-           "invI": 1.0 / (0.4 * mass * batch.radii ** 2), "f": np.zeros((k, 3)),
-           "tq": np.zeros((k, 3)), "pid": np.arange(n_old, n_old + k, dtype=I64),
-           "xref": batch.positions,
-           "ws_wall": np.full((k, a["ws_wall"].shape[1]), -1, I32),
-           "ws_cp": np.zeros((k,) + a["ws_cp"].shape[1:]),
-           "ws_h": np.zeros((k,) + a["ws_h"].shape[1:]),
-           "pflag": np.zeros(k, I64)}
+    new = _particle_rows(system, [batch], n_old)
+    new["pflag"] = np.zeros(k, I64)
     for key, rows in new.items():
         a[key] = np.ascontiguousarray(np.concatenate([a[key], rows.astype(a[key].dtype)]))
     for key in ("prow", "rrow", "orow", "crow"):  # CSR rows: empty rows for the new ones
