@@ -322,14 +322,10 @@ def _as_pulses(pulses) -> list[TriangularPulse]:
 
 
 # ---------------------------------------------------------------- the thesis as printed
-def thesis_as_written_deflection_m(beam: BeamOnFoundation, x_m, t_s, pulses,
-                                   load: LoadDistribution | None = None,
-                                   n_modes: int = 50) -> np.ndarray:
-    """u(x, t) of eqs. 3.20-3.25 as printed: n = 1..N, modal force 2/(ρbhL) ∫F cos dx.
-
-    F(x, t) is taken, as in eq. 3.1, as F(t) q(x) L (a line load whose mean over the body
-    equals F(t)/L ... i.e. the uniform case gives |F_n| = 2/(ρbhL) F_o/ε ∫cos dx = 0).
-    """
+def _thesis_modal_coordinates(beam: BeamOnFoundation, t_s, pulses,
+                              load: LoadDistribution | None, n_modes: int):
+    """Modes n = 1..N and their coordinates η_n(t) of eqs. 3.20-3.25 as printed, with the
+    modal force 2/(ρbhL) ∫F cos dx; returns (n, η (N, nt))."""
     load = load or LoadDistribution.uniform()
     n = np.arange(1, n_modes + 1)
     gain = 2.0 / (beam.mass_per_length_kg_m * beam.length_m) * load.cosine_integral(n, beam.length_m)
@@ -342,6 +338,18 @@ def thesis_as_written_deflection_m(beam: BeamOnFoundation, x_m, t_s, pulses,
         for p in _as_pulses(pulses):
             for t0, slope in p.ramps():
                 eta[i] += gain[i] * slope * ramp_response(t - t0, w[i], z[i])
+    return n, eta
+
+
+def thesis_as_written_deflection_m(beam: BeamOnFoundation, x_m, t_s, pulses,
+                                   load: LoadDistribution | None = None,
+                                   n_modes: int = 50) -> np.ndarray:
+    """u(x, t) of eqs. 3.20-3.25 as printed: n = 1..N, modal force 2/(ρbhL) ∫F cos dx.
+
+    F(x, t) is taken, as in eq. 3.1, as F(t) q(x) L (a line load whose mean over the body
+    equals F(t)/L ... i.e. the uniform case gives |F_n| = 2/(ρbhL) F_o/ε ∫cos dx = 0).
+    """
+    n, eta = _thesis_modal_coordinates(beam, t_s, pulses, load, n_modes)
     shapes = np.cos(np.outer(n, np.atleast_1d(x_m)) * np.pi / beam.length_m)
     return eta.T @ shapes
 
@@ -354,20 +362,9 @@ def thesis_as_written_force_N(beam: BeamOnFoundation, x_m, t_s, pulses,
     Identically zero for the uniform load the thesis assumes (flaw 2), and an axial-strain
     formula applied to a bending slope (flaw 4). Kept to show the thesis's result only.
     """
-    load = load or LoadDistribution.uniform()
-    n = np.arange(1, n_modes + 1)
-    t = np.atleast_1d(np.asarray(t_s, float))
-    gain = 2.0 / (beam.mass_per_length_kg_m * beam.length_m) * load.cosine_integral(n, beam.length_m)
-    w, z = beam.omega_rad_s(n), beam.zeta(n)
+    n, eta = _thesis_modal_coordinates(beam, t_s, pulses, load, n_modes)
     beta = n * np.pi / beam.length_m
     dshape = -beta[:, None] * np.sin(np.outer(beta, np.atleast_1d(x_m)))
-    eta = np.zeros((n.size, t.size))
-    for i in range(n.size):
-        if gain[i] == 0.0:
-            continue
-        for p in _as_pulses(pulses):
-            for t0, slope in p.ramps():
-                eta[i] += gain[i] * slope * ramp_response(t - t0, w[i], z[i])
     return beam.youngs_modulus_Pa * beam.area_m2 * (eta.T @ dshape)
 
 
