@@ -14,7 +14,6 @@ choice (docs/dumping.md, "Fill porosity").
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,10 +21,9 @@ import numpy as np
 from hislo.dumping.setup import (
     DipperFill,
     bulk_porosity,
-    dem_materials,
+    dipper_fill_system,
     fill_porosity,
     fill_sampling_box,
-    time_step_s,
 )
 from hislo.errors import InputError
 from hislo.scenario.models import GRAVITY_M_S2
@@ -116,7 +114,7 @@ def press_fill(scenario, settings, fill: DipperFill, target_porosity: float = TH
         Called after every check with (time [s], lid height above the door [m], lid force
         over the fill's weight [-], bulk porosity [-]).
     """
-    from hislo.dem import DemSettings, DemSystem, Fixed, Translation, rectangle_mesh
+    from hislo.dem import Translation, rectangle_mesh
     from hislo.dumping.geometry import dipper_mesh
 
     if not 0.2 < target_porosity < fill.porosity:
@@ -124,28 +122,19 @@ def press_fill(scenario, settings, fill: DipperFill, target_porosity: float = TH
                          f"0.2 < target < the fill's porosity {fill.porosity:.3f}")
     if lid_speed_m_s <= 0.0:
         raise InputError("lid_speed_m_s", lid_speed_m_s, "> 0 m/s")
-    sh, mat = scenario.shovel, scenario.material
-    geo = dipper_mesh(sh, dump_height_m=0.0, wall_height_m=fill.surface_height_m + 1.0,
+    geo = dipper_mesh(scenario.shovel, dump_height_m=0.0,
+                      wall_height_m=fill.surface_height_m + 1.0,
                       plan_scale=settings.geometry_scale)
     tip = geo.door_tip_closed_m
     pos0 = np.asarray(fill.positions_m) + tip
     rad = np.asarray(fill.radii_m)
     lo, hi = geo.inside_lo_m, geo.inside_hi_m
-    rock, steel = dem_materials(mat, settings.rolling_friction)
-    dt = time_step_s(mat, settings)
-    sim = DemSystem(DemSettings(
-        dt_s=dt, gravity_m_s2=(0.0, 0.0, -GRAVITY_M_S2), contact_model="linear",
-        skin_m=settings.skin_fraction * settings.scaled_radii_m(mat)[0],
-        domain_min_m=tuple(lo - 1.0), domain_max_m=tuple(hi + 3.0), record_every=10,
-        local_damping=settings.fill_local_damping, rolling=settings.rolling_friction > 0,
-        n_threads=settings.n_threads, backend=settings.backend, verbose=False))
-    sim.add_material(rock)
-    sim.add_material(steel)
-    sim.add_particles(pos0, rad, material="rock")
-    sim.add_mesh("dipper", geo.shell.vertices_m, geo.shell.faces, material="steel",
-                 motion=Fixed())
-    sim.add_mesh("door", geo.door.vertices_m, geo.door.faces, material="steel",
-                 motion=Fixed())
+    sim = dipper_fill_system(scenario, settings, pos0, rad, geo,
+                             friction=scenario.material.friction_coefficient,
+                             rolling=settings.rolling_friction,
+                             local_damping=settings.fill_local_damping, record_every=10,
+                             headroom_m=3.0)
+    dt = sim.settings.dt_s
     top0 = float(np.max(pos0[:, 2] + rad)) + 1e-3
     v, f = rectangle_mesh((lo[0], lo[1], top0), (0.0, hi[1] - lo[1], 0.0),
                           (hi[0] - lo[0], 0.0, 0.0), 4, 4)   # normal -z, onto the fill
@@ -196,5 +185,5 @@ def press_fill(scenario, settings, fill: DipperFill, target_porosity: float = TH
     b_lo, b_hi = fill_sampling_box(lo_xy, hi_xy, 0.0, h, r_hi)
     released = bulk_porosity(p, rad, b_lo, b_hi, spacing_m=sample_spacing_m)
     return PressResult(float(target_porosity), float(porosity), reached, lid_force, weight,
-                       max_ov, float(rock.kn_N_m) * max_ov, lid_ov, float(released),
+                       max_ov, scenario.material.normal_stiffness_N_m * max_ov, lid_ov, float(released),
                        float(travel))

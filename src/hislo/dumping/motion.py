@@ -34,10 +34,6 @@ class DipperMotion(Motion):
         """Hoist of the dipper above its dumping position at system time ``t_s`` [m]."""
         return float(np.interp(t_s, *self.lift_table))
 
-    def with_lift(self, lift_table) -> "DipperMotion":
-        return DipperMotion(self.hinge_point_m, self.axis, self.angle_table, self.start_s,
-                            lift_table)
-
     def poses(self, t: np.ndarray) -> np.ndarray:
         t = np.atleast_1d(np.asarray(t, float))
         if self.angle_table is not None:

@@ -41,7 +41,7 @@ from hislo.dumping.geometry import (DipperGeometry, PartMesh, dipper_mesh, door_
                                     truck_body_mesh)
 from hislo.dumping.motion import DipperMotion
 from hislo.dumping.settings import DumpSettings
-from hislo.dumping.setup import DipperFill, dem_materials, time_step_s
+from hislo.dumping.setup import DipperFill, dem_materials, rock_dem_settings
 from hislo.errors import SimulationError
 from hislo.scenario.models import GRAVITY_M_S2
 
@@ -315,15 +315,11 @@ def _block_max(a: np.ndarray, k: int) -> np.ndarray:
 def build_pass_system(scenario, settings: DumpSettings, geo: DumpGeometry, fill: DipperFill,
                       bed: dict | None, door_open_s: float):
     """A configured and initialised DemSystem for one pass, and its particle bookkeeping."""
-    from hislo.dem import DemSettings, DemSystem, Fixed
+    from hislo.dem import DemSystem, Fixed
 
     mat, sh = scenario.material, scenario.shovel
-    dt = time_step_s(mat, settings)
-    sim = DemSystem(DemSettings(
-        dt_s=dt, gravity_m_s2=(0.0, 0.0, -GRAVITY_M_S2), contact_model="linear",
-        skin_m=settings.skin_fraction * settings.scaled_radii_m(mat)[0], domain_min_m=geo.domain_min_m,
-        domain_max_m=geo.domain_max_m, record_every=1, n_threads=settings.n_threads,
-        backend=settings.backend, verbose=False, rolling=settings.rolling_friction > 0))
+    sim = DemSystem(rock_dem_settings(scenario, settings, geo.domain_min_m, geo.domain_max_m,
+                                      record_every=1, rolling=settings.rolling_friction > 0))
     rock, steel = dem_materials(mat, settings.rolling_friction)
     sim.add_material(rock)
     sim.add_material(steel)
@@ -458,10 +454,6 @@ class _Hoist:
         sim.set_motion("dipper", shell_motion(self.geo, table))
         sim.set_motion("door", door_motion(self.sh, self.settings, self.geo, self.door_open,
                                            self.t0, table))
-
-    @property
-    def max_lift_m(self) -> float:
-        return float(max(self.lift["z"]))
 
 
 def run_pass(scenario, settings: DumpSettings, geo: DumpGeometry, fill: DipperFill,

@@ -178,33 +178,58 @@ def fill_sampling_box(lo_xy_m, hi_xy_m, floor_z_m: float, surface_z_m: float,
     return lo + m, hi - m
 
 
+def rock_dem_settings(scenario, settings: DumpSettings, domain_min_m, domain_max_m, *,
+                      record_every: int, rolling: bool, local_damping: float = 0.0):
+    """The ``hislo.dem`` settings of a run of the scenario's rock: the time step of
+    :func:`time_step_s`, gravity, the linear contact model, the skin, the threads and
+    backend of ``settings``, no console output; domain [m], tracker sampling, rolling
+    resistance on/off and PFC local damping as given."""
+    from hislo.dem import DemSettings
+
+    mat = scenario.material
+    return DemSettings(
+        dt_s=time_step_s(mat, settings), gravity_m_s2=(0.0, 0.0, -GRAVITY_M_S2),
+        contact_model="linear", skin_m=settings.skin_fraction * settings.scaled_radii_m(mat)[0],
+        domain_min_m=tuple(domain_min_m), domain_max_m=tuple(domain_max_m),
+        record_every=record_every, local_damping=local_damping, rolling=rolling,
+        n_threads=settings.n_threads, backend=settings.backend, verbose=False)
+
+
+def dipper_fill_system(scenario, settings: DumpSettings, pos, rad, geo, *, friction: float,
+                       rolling: float, local_damping: float, record_every: int = 100,
+                       headroom_m: float = 1.0):
+    """A DEM system (not yet initialised) of spheres in the closed dipper ``geo``: the
+    rock's contact law with the given friction and rolling resistance (walls alike),
+    PFC local damping, the domain ``headroom_m`` above the dipper's inside box (1 m on the
+    other sides); dipper shell and door fixed."""
+    from dataclasses import replace
+
+    from hislo.dem import DemSystem, Fixed
+
+    rock, steel = dem_materials(scenario.material, rolling)
+    rock, steel = replace(rock, friction=friction), replace(steel, friction=friction)
+    lo, hi = geo.inside_lo_m, geo.inside_hi_m
+    sim = DemSystem(rock_dem_settings(
+        scenario, settings, tuple(lo - 1.0), tuple(hi + np.array([1.0, 1.0, headroom_m])),
+        record_every=record_every, rolling=rolling > 0, local_damping=local_damping))
+    sim.add_material(rock)
+    sim.add_material(steel)
+    sim.add_particles(pos, rad, material="rock")
+    sim.add_mesh("dipper", geo.shell.vertices_m, geo.shell.faces, material="steel", motion=Fixed())
+    sim.add_mesh("door", geo.door.vertices_m, geo.door.faces, material="steel", motion=Fixed())
+    return sim
+
+
 def _settle_in_dipper(scenario, settings: DumpSettings, pos, rad, geo, *, friction: float,
                       rolling: float, max_s: float, local_damping: float, progress=None,
                       t0_s: float = 0.0):
     """Settle spheres in the closed dipper ``geo`` with the rock's contact law but the
     given friction, rolling resistance (walls alike) and PFC local damping; returns the
     system once the kinetic energy is below 1e-4 J a sphere or after ``max_s``."""
-    from dataclasses import replace
-
-    from hislo.dem import DemSettings, DemSystem, Fixed
-
-    mat = scenario.material
-    rock, steel = dem_materials(mat, rolling)
-    rock, steel = replace(rock, friction=friction), replace(steel, friction=friction)
-    dt = time_step_s(mat, settings)
-    lo, hi = geo.inside_lo_m, geo.inside_hi_m
-    sim = DemSystem(DemSettings(
-        dt_s=dt, gravity_m_s2=(0.0, 0.0, -GRAVITY_M_S2), contact_model="linear",
-        skin_m=settings.skin_fraction * settings.scaled_radii_m(mat)[0],
-        domain_min_m=tuple(lo - 1.0), domain_max_m=tuple(hi + 1.0),
-        record_every=100, local_damping=local_damping, rolling=rolling > 0,
-        n_threads=settings.n_threads, backend=settings.backend, verbose=False))
-    sim.add_material(rock)
-    sim.add_material(steel)
-    sim.add_particles(pos, rad, material="rock")
-    sim.add_mesh("dipper", geo.shell.vertices_m, geo.shell.faces, material="steel", motion=Fixed())
-    sim.add_mesh("door", geo.door.vertices_m, geo.door.faces, material="steel", motion=Fixed())
+    sim = dipper_fill_system(scenario, settings, pos, rad, geo, friction=friction,
+                             rolling=rolling, local_damping=local_damping)
     sim.initialise()
+    dt = sim.settings.dt_s
     ke_target = 1e-4 * len(rad)
     chunk = max(1, int(round(0.1 / dt)))
     while sim.time_s < max_s:
