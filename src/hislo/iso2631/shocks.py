@@ -21,7 +21,7 @@ import numpy as np
 
 from hislo.errors import InputError
 from hislo.iso2631 import exposure as ex
-from hislo.iso2631.evaluate import AXES, SEAT_WEIGHTINGS, _as_record
+from hislo.iso2631.evaluate import SEAT_WEIGHTINGS, _as_record
 from hislo.iso2631.metrics import running_rms_linear
 from hislo.iso2631.weighting import apply_weighting
 

@@ -19,10 +19,10 @@ from __future__ import annotations
 import math
 from typing import Annotated, Any, Literal
 
-from pydantic import (BaseModel, ConfigDict, Field, field_validator, model_validator)
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 from pydantic.functional_validators import BeforeValidator
 
-from hislo.units import G0, to_si, unit_of_field
+from hislo.units import to_si
 
 
 def _si(unit: str):

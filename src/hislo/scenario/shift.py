@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from pydantic import Field
 
-from hislo.scenario.models import Length, Time, _Model  # noqa: F401  (shared base types)
+from hislo.scenario.models import Time, _Model
 
 
 class ShiftPlan(_Model):
