@@ -146,6 +146,54 @@ class DemSystem:
         p.force[old] = f_old[p.public_id[old]]
         p.torque[old] = tq_old[p.public_id[old]]
 
+    def carry_with_mesh(self, name: str, indices, old_pose_row) -> None:
+        """Move spheres rigidly with mesh ``name`` from ``old_pose_row`` to its pose now.
+
+        For a body whose state was advanced outside the DEM (the co-simulation's truck
+        carried on with the load at rest on it, :mod:`hislo.vibration.carry`): the spheres
+        ``indices`` (in the order added) keep their place on it. With the old pose
+        (R_o, T_o, ω_o, c_o, v_o) and the mesh motion's pose at :attr:`time_s`
+        (R_n, T_n, ω_n, c_n, v_n): x → R_n R_oᵀ (x − T_o) + T_n; a velocity keeps its part
+        relative to the old body's velocity field v_o + ω_o × (x − c_o), rotated, on the
+        new field; a spin changes by ω_n − ω_o. Tangential contact histories are kept as
+        they are (the rotation between the poses is of the order of 1e-3 rad). The
+        meshes are placed at their poses, the neighbour lists rebuilt and the forces
+        evaluated; no time passes.
+
+        Parameters
+        ----------
+        name : str
+            A moving mesh.
+        indices : array of int
+            Spheres to carry (public order).
+        old_pose_row : (21,) array
+            The mesh's pose row before its state changed (``motion.poses`` layout).
+        """
+        motion = self.mesh_motion(name)
+        if not motion.moving:
+            raise InputError("carry_with_mesh", name, "a moving or coupled mesh")
+        if not self._initialised:
+            raise InputError("carry_with_mesh", "before initialise", "an initialised system")
+        old = np.asarray(old_pose_row, float).reshape(L.N_POSE)
+        new = np.asarray(motion.poses(np.array([self.time_s])), float).reshape(L.N_POSE)
+        Ro, To = old[L.POSE_R:L.POSE_R + 9].reshape(3, 3), old[L.POSE_T:L.POSE_T + 3]
+        Rn, Tn = new[L.POSE_R:L.POSE_R + 9].reshape(3, 3), new[L.POSE_T:L.POSE_T + 3]
+        p = self.a.particles
+        sel = np.isin(p.public_id, np.asarray(indices, int))
+        x, v = p.pos[sel], p.vel[sel]
+        wo, co, vo = (old[k:k + 3] for k in (L.POSE_OMEGA, L.POSE_C, L.POSE_VC))
+        wn, cn, vn = (new[k:k + 3] for k in (L.POSE_OMEGA, L.POSE_C, L.POSE_VC))
+        R = Rn @ Ro.T
+        x_new = (x - To) @ Ro @ Rn.T + Tn
+        v_rel = v - vo - np.cross(wo, x - co)
+        p.pos[sel] = x_new
+        p.vel[sel] = v_rel @ R.T + vn + np.cross(wn, x_new - cn)
+        p.omega[sel] += wn - wo
+        if self._meshes:
+            self.backend.place_meshes(self.a, self.mesh_poses(np.array([self.time_s]))[0])
+        self.backend.prepare(self.a, self.settings)  # a device backend re-uploads the arrays
+        self._run_kernel(0, setup=True)  # rebuild lists, evaluate forces
+
     def add_plane(self, name: str, point_m, normal, material: str, motion=None) -> None:
         """An infinite fixed plane through ``point_m`` whose ``normal`` points to the particles.
 

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from hislo.dem import DemSettings, DemSystem, LinearMaterial
+from hislo.dem.backends.layout import POSE_VC
 from hislo.dem.coupled import CoupledMotion, SpringMountedBody
 from hislo.dem.motion import Translation
 from hislo.errors import InputError
@@ -141,3 +142,40 @@ def test_a_coupled_plane_is_refused_with_the_mesh_way_named():
 def test_protocol_is_abstract():
     with pytest.raises(NotImplementedError):
         CoupledMotion().coupling_steps(1e-5)
+
+
+def test_carry_with_mesh_keeps_resting_spheres_in_place_on_the_body():
+    """A body moved outside the DEM takes the spheres resting on it along: their places
+    relative to the body, their velocities relative to its velocity field, and the load
+    on the body are what they were (a rigid translation of the whole contact set)."""
+    body = SpringMountedBody(30.0, 2e5, 50.0)
+    sim = _system(body, z0=R - 1e-4)
+    sim.initialise()
+    sim.advance(steps=4000)  # the spheres come to rest on the plate
+    old_row = body.poses(np.array([sim.time_s]))[0]
+    # carried without a move first: the forces re-evaluated with the full-step velocities
+    # (the engine's last forces saw the half-step ones: the damping terms differ)
+    sim.carry_with_mesh("plate", np.arange(sim.n_particles), old_row)
+    p0, v0 = sim.positions_m.copy(), sim.velocities_m_s.copy()
+    f0 = sim.current_wall_forces_N()["plate"].copy()
+    off0 = sim.mesh_offset_m("plate").copy()
+    st = body.state()
+    st[1] -= 0.004   # the body 4 mm lower and moving up at 0.05 m/s
+    st[2] = 0.05
+    body.set_state(st)
+    sim.carry_with_mesh("plate", np.arange(sim.n_particles), old_row)
+    moved = sim.mesh_offset_m("plate") - off0
+    # the vertices and every sphere moved by the body's translation
+    assert moved == pytest.approx([0.0, 0.0, -0.004], abs=1e-12)
+    assert sim.positions_m - p0 == pytest.approx(np.tile(moved, (3, 1)), abs=1e-12)
+    # velocities: the old relative part on the new field (0.05 m/s up, the old one
+    # whatever the body's oscillation had then)
+    dv = 0.05 - old_row[POSE_VC + 2]
+    assert sim.velocities_m_s - v0 == pytest.approx(np.tile([0, 0, dv], (3, 1)), abs=1e-12)
+    # the same overlaps and relative velocities: the same load on the body (round-off)
+    f1 = sim.current_wall_forces_N()["plate"]
+    assert f1 == pytest.approx(f0, rel=1e-9, abs=1e-9 * abs(f0[2]))
+    with pytest.raises(InputError, match="moving or coupled"):
+        fixed = _system(None)
+        fixed.initialise()
+        fixed.carry_with_mesh("plate", [0], old_row)
