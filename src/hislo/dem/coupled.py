@@ -25,11 +25,64 @@ The motion holds state; :meth:`CoupledMotion.state` and
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
 from hislo.dem.motion import Motion, pose_rows
 from hislo.errors import InputError
+
+
+@dataclass(frozen=True)
+class RestingLoad:
+    """Rock at rest on the dump body as one rigid load (truck-body axes of the DEM).
+
+    Attributes
+    ----------
+    mass_kg : float
+        m [kg].
+    centroid_m : (3,) array
+        c, its centre of mass [m] (body axes: origin at mid floor, floor height).
+    inertia_kg_m2 : (3, 3) array
+        J_c, its inertia tensor about c [kg m²].
+    gravity_m_s2 : 3 floats
+        g, the gravity the load is at rest under [m/s²] (the DEM's).
+    """
+
+    mass_kg: float
+    centroid_m: np.ndarray
+    inertia_kg_m2: np.ndarray
+    gravity_m_s2: tuple = (0.0, 0.0, -9.81)
+
+    @property
+    def weight_N(self) -> np.ndarray:
+        """m g [N]."""
+        return self.mass_kg * np.asarray(self.gravity_m_s2, float)
+
+    @classmethod
+    def of_spheres(cls, positions_m, masses_kg, radii_m,
+                   gravity_m_s2=(0.0, 0.0, -9.81)) -> RestingLoad:
+        """The load of solid spheres: Σm, the mass centroid, and
+        J_c = Σ m_i (|r_i|² I − r_i r_iᵀ) + Σ (2/5) m_i a_i² I, r_i = x_i − c."""
+        x = np.asarray(positions_m, float).reshape(-1, 3)
+        m = np.asarray(masses_kg, float).reshape(-1)
+        a = np.asarray(radii_m, float).reshape(-1)
+        if not (x.shape[0] == m.size == a.size) or m.size == 0 or not np.all(m > 0):
+            raise InputError("RestingLoad.of_spheres", (x.shape, m.size, a.size),
+                             "at least one sphere: positions (n, 3), masses (n,) > 0, radii (n,)")
+        mass = float(m.sum())
+        c = (m[:, None] * x).sum(axis=0) / mass
+        r = x - c
+        r2 = np.einsum("ij,ij->i", r, r)
+        J = np.eye(3) * float((m * r2).sum() + 0.4 * (m * a * a).sum()) \
+            - np.einsum("i,ij,ik->jk", m, r, r)
+        return cls(mass, c, J, tuple(float(g) for g in gravity_m_s2))
+
+    def wrench_about(self, point_m) -> np.ndarray:
+        """(F, τ) of the load's weight about ``point_m`` (body axes) [N, N m]: what the
+        spheres at rest exert on the body."""
+        F = self.weight_N
+        return np.concatenate([F, np.cross(self.centroid_m - np.asarray(point_m, float), F)])
 
 
 class CoupledMotion(Motion):
@@ -57,6 +110,13 @@ class CoupledMotion(Motion):
         """The contact load at ``t_s`` [s] (end of the interval, or the start time for
         the initial load): advance the body's state to ``t_s``."""
         raise NotImplementedError
+
+    def carry_at_rest(self, load: RestingLoad, duration_s: float):
+        """Optional: advance the body for ``duration_s`` [s] outside the DEM with ``load``
+        rigid on it (the spheres at rest on the body; no DEM time passes; afterwards
+        :meth:`hislo.dem.DemSystem.carry_with_mesh` moves them with it). Returns what the
+        body records over that time (its own type), or raises NotImplementedError."""
+        raise NotImplementedError(f"{type(self).__name__} cannot carry a load at rest")
 
     def state(self) -> np.ndarray:
         """The body's state as a float array (for checkpoints)."""

@@ -101,8 +101,10 @@ def dem_run(scenario, time_s: np.ndarray, *, settings=None, out_dir=None,
     ``record_interval_s``. With ``coupled_body`` (a :class:`~hislo.dem.coupled.CoupledMotion`
     of the body, e.g. :func:`hislo.vibration.coupled.truck_body_for`) the run is two-way:
     the response is ``DumpResult.response`` (on the DEM's record grid; no mass schedule:
-    the rock reaches the truck through the contacts) and the body motion the coupled body
-    as it ended the run (its state). One-way: (history, None, None).
+    the rock reaches the truck through the contacts) and the third value (the coupled
+    body as it ended the run, the rock at rest on it as a
+    :class:`~hislo.dem.coupled.RestingLoad`) carries the truck on after the run
+    (:class:`hislo.vibration.carry.CarriedTail`). One-way: (history, None, None).
     """
     from hislo.dumping.runner import run_dumping
 
@@ -111,5 +113,5 @@ def dem_run(scenario, time_s: np.ndarray, *, settings=None, out_dir=None,
                       fill_cache_dir=fill_cache_dir)
     rate = (len(time_s) - 1) / (time_s[-1] - time_s[0]) if len(time_s) > 1 else 1000.0
     history = res.history.resample(min(rate, 1.0 / settings.record_interval_s))
-    final = res.geometry.body_motion if coupled_body is not None else None
+    final = (res.geometry.body_motion, res.resting_load) if coupled_body is not None else None
     return history, res.response, final

@@ -37,6 +37,7 @@ from typing import Callable, NamedTuple
 
 import numpy as np
 
+from hislo.dem.backends.layout import POSE_C, POSE_OMEGA, POSE_VC
 from hislo.dumping.geometry import (DipperGeometry, PartMesh, dipper_mesh, door_angle_rad,
                                     truck_body_mesh)
 from hislo.dumping.motion import DipperMotion
@@ -603,7 +604,7 @@ class _PassMonitor:
         row = self.scanner.rows[-1]
         self._key_instants(s, tl, row)
         fz = -float(s.current_wall_forces_N()[BODY][2])
-        self._settled_test(p, v, fz, row)
+        self._settled_test(p, self._relative(s, p, v), fz, row)
         state["count"] += 1
         if self.files is not None and state["count"] % self.ck_every == 0:
             _save_checkpoint(s, self.files.checkpoint, self.files.scan, self.scanner,
@@ -627,15 +628,38 @@ class _PassMonitor:
             self.state["done"] = t_glob
             self.snap("dipper_empty", s, t_glob)
 
-    def _settled_test(self, p, v, fz: float, row: ScanRow) -> None:
-        """Settled: dipper empty, most spheres slow, the body carrying the arrived weight,
-        all but the spilled rock arrived, for ``settled_hold_s``."""
+    def _relative(self, s, p, v) -> tuple[np.ndarray, float]:
+        """The spheres' velocities relative to the body and the body's vertical
+        acceleration at the arrived rock's centroid [m/s, m/s²]: ``v`` and 0 for a fixed
+        body. A coupled body (two-way) may still swing on its suspension when the rock
+        has come to rest on it: at rest means at rest relative to the body's rigid
+        motion v_c + ω × (x − c), and the body then carries the rock's weight and its
+        inertia, m (g + a_z); a_z from the body's path over the next DEM step."""
+        if self.settings.coupling != "two-way":
+            return v, 0.0
+        dt = float(s.settings.dt_s)
+        t = float(s.time_s)
+        rows = np.asarray(s.mesh_motion(BODY).poses(np.array([t, t + dt])), float)
+        om, c, vc = (rows[:, k:k + 3] for k in (POSE_OMEGA, POSE_C, POSE_VC))
+        rel = v - vc[0] - np.cross(om[0], p - c[0])
+        on = self.masses * (p[:, 2] > -0.2) * self.scanner.in_body_plan(p)
+        x = (on[:, None] * p).sum(axis=0) / on.sum() if on.sum() > 0 else c[0]
+        vz = vc[:, 2] + np.cross(om, x - c)[:, 2]
+        return rel, float((vz[1] - vz[0]) / dt)
+
+    def _settled_test(self, p, rel: tuple[np.ndarray, float], fz: float,
+                      row: ScanRow) -> None:
+        """Settled: dipper empty, most spheres slow (relative to the body: ``rel`` is
+        :meth:`_relative`), the body carrying the arrived rock's weight (and, two-way,
+        its inertia), all but the spilled rock arrived, for ``settled_hold_s``."""
         settings, state = self.settings, self.state
+        v, a_z = rel
         kept_p = p[:, 2] > -0.2  # spheres spilled onto the ground do not hold up "settled"
         slow = np.linalg.norm(v[kept_p], axis=1) < settings.settled_speed_m_s
         calm = np.count_nonzero(slow) >= settings.settled_fraction * np.count_nonzero(kept_p)
         w_body = GRAVITY_M_S2 * row.arrived_kg
-        near = abs(fz - w_body) <= settings.settled_force_tolerance * max(w_body, 1.0)
+        load = (GRAVITY_M_S2 + a_z) * row.arrived_kg
+        near = abs(fz - load) <= settings.settled_force_tolerance * max(w_body, 1.0)
         ok = state["done"] is not None and calm and near and \
             row.arrived_kg > 0.98 * (self.masses.sum() - row.spilled_kg)
         if ok:

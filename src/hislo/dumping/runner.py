@@ -44,6 +44,7 @@ class DumpResult:
     out_dir: Path | None
     files: list[Path]
     response: Response | None = None  # two-way: the truck's response recorded in the run
+    resting_load: object = None  # two-way: the rock at rest on the body at the end (RestingLoad)
 
 
 def fill_cache_key(scenario, settings: DumpSettings) -> str:
@@ -184,7 +185,7 @@ def run_dumping(scenario, settings: DumpSettings | None = None, out_dir: str | P
     segments = []
     live = LiveProgress(progress, scenario.plan.passes, settings.pass_max_s + settings.door_delay_s)
     records: list[PassRecord] = []
-    bed = sim = None
+    bed = sim = resting = None
     t_offset = fill.settle_time_s
     try:
         for k in range(1, scenario.plan.passes + 1):
@@ -205,12 +206,16 @@ def run_dumping(scenario, settings: DumpSettings | None = None, out_dir: str | P
                 if done_path is not None:
                     rec.save(done_path)
             records.append(rec)
-            if two_way and sim is not None:  # the body's state goes on with the next pass
-                segments.append(_coupled_segment(sim, rec))
-                geo = replace(geo, body_motion=sim.mesh_motion(BODY))
             bed = rec.final_state
             done = rec.done_s if rec.done_s is not None else rec.end_s
-            t_offset = max(done + scenario.plan.swing_time_s - settings.door_delay_s, rec.end_s)
+            t_next = max(done + scenario.plan.swing_time_s - settings.door_delay_s, rec.end_s)
+            if two_way and sim is not None:  # the body's state goes on with the next pass
+                segments.append(_coupled_segment(sim, rec))
+                last = k == scenario.plan.passes
+                resting, bed = _carry_to_next_pass(sim, geo, rec, segments,
+                                                   None if last else t_next - rec.end_s)
+                geo = replace(geo, body_motion=sim.mesh_motion(BODY))
+            t_offset = t_next
     finally:
         live.close()
     hist = force_history(records, scenario, settings, fill.settle_time_s)
@@ -223,8 +228,13 @@ def run_dumping(scenario, settings: DumpSettings | None = None, out_dir: str | P
     for rec in records:
         figs.append(pass_figures(rec, scenario, settings, prior))
         prior += figs[-1].mass_kg
-    response = _coupled_response(segments, hist.time_s) if two_way else None
-    res = DumpResult(hist, figs, records, fill, geo, _time.time() - t_wall, out, [], response)
+    # on a uniform grid of the record interval (the history's own grid is sparse over
+    # the swings, where the truck carried on with the rock recorded its response)
+    grid = np.arange(float(hist.time_s[0]), float(hist.time_s[-1]) + 1e-12,
+                     settings.record_interval_s)
+    response = _coupled_response(segments, grid) if two_way else None
+    res = DumpResult(hist, figs, records, fill, geo, _time.time() - t_wall, out, [], response,
+                     resting if two_way else None)
     if out is not None and write_files:
         res.files = write_outputs(res, scenario, settings)
     return res
@@ -245,9 +255,47 @@ def _coupled_segment(sim, rec: PassRecord) -> tuple[np.ndarray, Response]:
                                    resp.model, resp.dof_labels, None, resp.meta)
 
 
+def resting_on_body(sim, geo: DumpGeometry) -> np.ndarray:
+    """Indices of the spheres resting on the body: above the ground (not spilled),
+    inside the body's plan, below the open door's tip (not held in the dipper)."""
+    p = np.asarray(sim.positions_m)
+    lo, hi = geo.body_lo_xy_m, geo.body_hi_xy_m
+    on = (p[:, 2] > -0.2) & (p[:, 2] < geo.open_tip_z_m) & (p[:, 0] > lo[0]) & \
+        (p[:, 0] < hi[0]) & (p[:, 1] > lo[1]) & (p[:, 1] < hi[1])
+    return np.flatnonzero(on)
+
+
+def _carry_to_next_pass(sim, geo: DumpGeometry, rec: PassRecord, segments: list,
+                        gap_s: float | None):
+    """Two-way, after a pass: the rock at rest on the body as one rigid load
+    (:class:`~hislo.dem.coupled.RestingLoad`); before the next pass the coupled truck is
+    carried on with it over ``gap_s`` (the dipper's swing; docs/cosimulation.md
+    "Between and after the passes"), the response it records appended to ``segments``
+    and the spheres moved with the body. Returns (load, the bed for a fresh system)."""
+    from hislo.dem.coupled import RestingLoad
+
+    idx = resting_on_body(sim, geo)
+    load = RestingLoad.of_spheres(np.asarray(sim.positions_m)[idx],
+                                  np.asarray(sim.masses_kg)[idx], np.asarray(sim.radii_m)[idx],
+                                  sim.settings.gravity_m_s2)
+    if gap_s is None or gap_s <= 0 or idx.size == 0:
+        return load, rec.final_state
+    motion = sim.mesh_motion(BODY)
+    old = motion.poses(np.array([sim.time_s]))[0]
+    part = motion.carry_at_rest(load, gap_s)
+    if part.time_s.size:
+        segments.append((rec.end_s + part.time_s, part))
+    sim.carry_with_mesh(BODY, idx, old)
+    bed = {**rec.final_state, "positions_m": np.asarray(sim.positions_m),
+           "velocities_m_s": np.asarray(sim.velocities_m_s),
+           "angular_velocities_rad_s": np.asarray(sim.angular_velocities_rad_s)}
+    return load, bed
+
+
 def _coupled_response(segments, time_s: np.ndarray) -> Response | None:
-    """The passes' recorded responses on the force history's grid (linear interpolation;
-    zero between passes, where nothing was simulated: the truck is at rest)."""
+    """The passes' recorded responses, and those of the truck carried on with the rock
+    at rest between them, on the force history's grid (linear interpolation; zero where
+    nothing was recorded: before the first pass, the truck at rest)."""
     if not segments:
         return None
     first = segments[0][1]

@@ -10,11 +10,14 @@ dumping and the vibration packages, builds the scenario's truck as the coupled b
 (``DumpResult.response``). No mass schedule is applied: the rock reaches the truck
 through the contacts only, so nothing is counted twice (docs/cosimulation.md).
 
-After the DEM's last sample the load is at rest; the truck goes on ringing under it.
-As the one-way chain holds the DEM's last force sample for a longer record
-(:func:`hislo.study.case.response_until_decayed`), the coupled body is carried on here
-with its last wrench held, at its own coupling interval, until the exposure point's
-response has decayed (:data:`hislo.study.case.DECAY_FRACTION`).
+After the DEM's last sample the rock is at rest on the body; the truck goes on ringing
+under it. As the one-way chain holds the DEM's last force sample for a longer record
+(:func:`hislo.study.case.response_until_decayed`), the coupled truck is carried on here
+with the rock rigid on it (:class:`hislo.vibration.carry.CarriedTail`: its mass,
+centroid and inertia added to the load body, its weight the load), at its own coupling
+interval, until the exposure point's response has decayed
+(:data:`hislo.study.case.DECAY_FRACTION`). (A run without the rock's state at its end
+holds the last wrench instead.)
 """
 
 from __future__ import annotations
@@ -132,6 +135,7 @@ def two_way_stages(scenario, settings, times: dict):
         of the ``impact`` (the coupled DEM run) and ``response`` (the tail) stages [s].
     """
     from hislo.dumping.impact import dem_run, dump_settings
+    from hislo.vibration.carry import CarriedTail
     from hislo.vibration.coupled import truck_body_for
 
     _check_vibration(settings)
@@ -147,7 +151,9 @@ def two_way_stages(scenario, settings, times: dict):
     timings = {"impact": time.perf_counter() - t0}
     t0 = time.perf_counter()
     response = _on_grid(recorded, force.time_s, body.model_note)
-    tail = _HeldTail(final, float(force.time_s[-1]))
+    body_end, resting = final
+    tail = (CarriedTail(body_end, resting, float(force.time_s[-1])) if resting is not None
+            else _HeldTail(body_end, float(force.time_s[-1])))
     point = exposure_point(settings)
     while True:
         ratio = decay_ratio(response, point) if point in response.accel_m_s2 else 0.0

@@ -11,6 +11,7 @@ wiring are real. The real small DEM run is the slow test at the end.
 import numpy as np
 import pytest
 
+from hislo.dem.coupled import RestingLoad
 from hislo.errors import InputError
 from hislo.scenario import default_scenario
 from hislo.signals import ForceHistory
@@ -24,7 +25,7 @@ T_END = 3.0  # the fake DEM's last sample [s]
 LOAD_N = 2.0e5  # the rock's weight reaching the body, ramped over 1 s [N]
 
 
-def _fake_dem(calls):
+def _fake_dem(calls, resting=True):
     def dem_run(scenario, time_s, *, settings=None, out_dir=None, progress=False,
                 coupled_body=None, fill_cache_dir=None):
         calls.append({"settings": settings, "body": coupled_body})
@@ -38,7 +39,10 @@ def _fake_dem(calls):
         static = np.zeros((grid.size, 3))
         static[:, 2] = LOAD_N * np.clip(grid / 1.0, 0.0, 1.0)
         hist = ForceHistory(grid, static, np.zeros_like(static), "dem")
-        return hist, body.response(), body
+        # the rock at rest at the end: its weight, centred 1 m above the floor centre
+        rock = RestingLoad(LOAD_N / 9.81, np.array([0.0, 0.0, 1.0]),
+                           np.diag([2e4, 4e4, 5e4]))
+        return hist, body.response(), (body, rock if resting else None)
     return dem_run
 
 
@@ -159,3 +163,23 @@ def test_case_figures_of_the_two_way_case(two_way_case):
     assert figs["seat_rms_z_m_s2"] == pytest.approx(rms[2], rel=1e-12)
     assert figs["a8_m_s2"] == case.exposure.summary()["a8_m_s2"]
     assert figs["pass1_peak_dynamic_force_kN"] is None  # the fake run has no passes
+
+
+def test_the_tail_carries_the_rock_at_rest_or_holds_the_last_wrench(monkeypatch):
+    """With the rock's state at the DEM's end the tail carries it as a rigid load (its
+    mass joins the truck: the seat's tail differs from the held wrench's); without it
+    (a run that has none) the last wrench is held. Both decay."""
+    import hislo.dumping.impact as dem_impact
+
+    settings = RunSettings("dem", {"coupling": "two-way", "settings": {"coupling_dt_s": H}},
+                           1000.0)
+    tails = {}
+    for resting in (True, False):
+        monkeypatch.setattr(dem_impact, "dem_run", _fake_dem([], resting=resting))
+        case = run_case(default_scenario(), settings)
+        assert case.times["decay_ratio"] <= case_mod.DECAY_FRACTION
+        assert bool(case.response.meta.get("tail_carried_at_rest")) is resting
+        r = case.response
+        tails[resting] = r.accel_m_s2["seat"][r.time_s > T_END + 0.5, 2]
+    n = min(tails[True].size, tails[False].size)
+    assert np.max(np.abs(tails[True][:n] - tails[False][:n])) > 1e-4
