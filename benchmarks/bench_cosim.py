@@ -82,6 +82,42 @@ def run_once(coupling: str, passes: int, threads: int | None, mass_scale: float 
     return out
 
 
+def run_full(coupling: str, height_m: float, threads: int | None, fill_cache: Path,
+             seed: int = 1) -> dict:
+    """The full-size case (issue 17's speed target): the thesis's case at H_t =
+    ``height_m`` (the default scenario, both passes, calibrated door, full size, the
+    DumpSettings defaults), one-way or two-way on the same settled fill."""
+    from hislo.dumping.reproduce import _thesis_scenario
+    from hislo.dumping.runner import run_dumping
+    from hislo.dumping.settings import DumpSettings
+
+    sc = _thesis_scenario(height_m)
+    st = DumpSettings(coupling=coupling, n_threads=threads, seed=seed, write_vtk=False,
+                      write_pngs=False)
+    body = None
+    if coupling == "two-way":
+        from hislo.vibration.coupled import truck_body_for
+
+        body = truck_body_for(sc, st)
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        res = run_dumping(sc, st, tmp, coupled_body=body, write_files=False,
+                          fill_cache_dir=fill_cache)
+        wall = time.perf_counter() - t0
+    out = {"coupling": coupling, "height_m": height_m, "seed": seed, "wall_s": wall,
+           "pass_wall_s": float(sum(r.wall_s for r in res.records)),
+           "pass_steps": [int(r.steps) for r in res.records],
+           "steps": int(sum(r.steps for r in res.records)),
+           "settled_s": [r.settled_s for r in res.records],
+           "particles": int(res.fill.n) * len(res.records),
+           "peak_dynamic_kN": [f.peak_dynamic_N / 1e3 for f in res.figures],
+           "static_load_kN": [f.static_after_N / 1e3 for f in res.figures]}
+    if res.response is not None:
+        out["coupling_dt_s"] = res.response.meta["coupling_dt_s"]
+        out["seat_rms_m_s2"] = res.response.rms_m_s2("seat").tolist()
+    return out
+
+
 def figure(path: Path, rows: list[dict], machine: str) -> None:
     """Bars of the wall times; the two-way seat acceleration against time."""
     import matplotlib
@@ -97,8 +133,9 @@ def figure(path: Path, rows: list[dict], machine: str) -> None:
         a1.bar([f"{mode}\nround {i + 1}" for i in range(len(w))], w, color=colour)
     a1.set_ylabel("wall time of the passes [s]")
     a1.set_title(f"small case, {machine}")
-    resp = next(r["_response"] for r in rows if "_response" in r)
-    a2.plot(resp.time_s, resp.accel_m_s2["seat"][:, 2], lw=0.6)
+    resp = next((r["_response"] for r in rows if "_response" in r), None)
+    if resp is not None:
+        a2.plot(resp.time_s, resp.accel_m_s2["seat"][:, 2], lw=0.6)
     a2.set_xlabel("time [s]")
     a2.set_ylabel("seat vertical acceleration [m/s²]")
     a2.set_title("two-way: recorded during the run")
@@ -115,6 +152,10 @@ def main(argv=None) -> int:
     ap.add_argument("--pass-max-s", type=float, default=5.0, help="longest pass [s]")
     ap.add_argument("--seeds", type=int, default=1,
                     help="seeds 1..N, each run one-way and two-way on its own fill")
+    ap.add_argument("--full-size", action="store_true",
+                    help="the thesis's full-size case at --height-m, both passes (issue 17's "
+                         "target), instead of the small scenario")
+    ap.add_argument("--height-m", type=float, default=7.33, help="H_t of --full-size [m]")
     ap.add_argument("--figure", type=Path, default=None, help="PNG to write")
     ap.add_argument("--machine", default="shared 2-vCPU AMD EPYC", help="machine, in words")
     args = ap.parse_args(argv)
@@ -123,8 +164,15 @@ def main(argv=None) -> int:
         with tempfile.TemporaryDirectory() as cache:  # one settled fill per seed
             for _ in range(args.rounds):
                 for mode in ("one-way", "two-way"):
-                    rows.append(run_once(mode, args.passes, args.threads, args.mass_scale,
-                                         args.pass_max_s, Path(cache), seed))
+                    if args.full_size:
+                        rows.append(run_full(mode, args.height_m, args.threads, Path(cache),
+                                             seed))
+                    else:
+                        rows.append(run_once(mode, args.passes, args.threads,
+                                             args.mass_scale, args.pass_max_s, Path(cache),
+                                             seed))
+                    print(json.dumps({k: v for k, v in rows[-1].items() if k != "_response"}),
+                          file=sys.stderr, flush=True)
     one = np.mean([r["pass_wall_s"] for r in rows if r["coupling"] == "one-way"])
     two = np.mean([r["pass_wall_s"] for r in rows if r["coupling"] == "two-way"])
     if args.figure is not None:
