@@ -734,11 +734,16 @@ class DemSystem:
 
     def _log_offsets(self, n_before: int, poses: np.ndarray, step0: int) -> None:
         """Offsets of the moving meshes' tracker slots at the samples of the last run."""
-        me = self.a.meshes
-        if not np.any(me.moving) or self.log.n_samples == n_before:
+        moving = self.a.meshes.moving  # whether a mesh moves: asked once per engine arrays
+        known = getattr(self, "_moving_known", None)
+        if known is None or known[0] is not moving:
+            known = self._moving_known = (moving, bool(moving.any()))
+        if self.log.n_samples == n_before or not known[1]:
             return
-        idx = self.log.steps_since(n_before) - step0 - 1
-        self.log.append_pose_rows(poses[np.clip(idx, 0, poses.shape[0] - 1)])
+        idx = self.log.steps_since(n_before) - (step0 + 1)
+        if idx[0] < 0 or idx[-1] >= poses.shape[0]:  # (samples in step order)
+            idx = np.clip(idx, 0, poses.shape[0] - 1)
+        self.log.append_pose_rows(poses[idx])
 
     def _slot_offsets(self, rows: np.ndarray) -> np.ndarray:
         """Offsets (k, slots, 3) [m] of the tracker slots from pose rows (k, meshes, 21)."""

@@ -66,8 +66,11 @@ class TrackerLog:
         return self._count
 
     def steps_since(self, n: int) -> np.ndarray:
-        """Global steps of the samples appended after the first ``n``."""
+        """Global steps of the samples appended after the first ``n`` (to be read: the
+        log's own array when they are the last call's samples)."""
         want = self._count - n
+        if self.steps and self.steps[-1].size == want:  # the last call's samples
+            return self.steps[-1]
         tail, got = [], 0
         for chunk in reversed(self.steps):
             if got >= want:

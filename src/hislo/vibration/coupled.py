@@ -52,11 +52,17 @@ import math
 
 import numpy as np
 
+from hislo.dem.backends import layout as L
 from hislo.dem.coupled import CoupledMotion
 from hislo.dem.motion import pose_rows
 from hislo.errors import InputError
 
 DEFAULT_POINTS = ("seat", "lumbar", "cervical")
+
+# the pose row's fields in memory order, as TruckBody._pose_row writes them
+_POSE_ORDER = (L.POSE_R, L.POSE_T, L.POSE_OMEGA, L.POSE_C, L.POSE_VC, L.N_POSE)
+if _POSE_ORDER != (0, 9, 12, 15, 18, 21):  # pragma: no cover - a layout change
+    raise RuntimeError("TruckBody._pose_row writes the pose fields in the old layout order")
 
 
 def highest_frequency_rad_s(model) -> float:
@@ -120,6 +126,22 @@ def _rodrigues(theta: np.ndarray) -> np.ndarray:
     k[:, 1, 0], k[:, 2, 0], k[:, 2, 1] = u[:, 2], -u[:, 1], u[:, 0]
     s, c = np.sin(ang)[:, None, None], np.cos(ang)[:, None, None]
     return np.eye(3)[None] + s * k + (1 - c) * (k @ k)
+
+
+def _rotation(theta) -> list[float]:
+    """The rotation matrix (row major, 9 floats) of one rotation vector θ (3 floats)
+    [rad]: :func:`_rodrigues` of one row, the same operations in the same order (the
+    same numbers to the last bit) without the cost of arrays of one row."""
+    a, b, c = theta
+    ang = math.sqrt((a * a + b * b) + c * c)
+    div = ang if ang > 0 else 1.0
+    u0, u1, u2 = a / div, b / div, c / div
+    k = [0.0, -u2, u1, u2, 0.0, -u0, -u1, u0, 0.0]
+    k2 = np.array(k).reshape(3, 3)
+    kk = (k2 @ k2).ravel().tolist()  # BLAS as in _rodrigues' k @ k
+    s, omc = float(np.sin(ang)), 1 - float(np.cos(ang))  # numpy's sin and cos as there
+    eye = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)
+    return [(eye[i] + s * k[i]) + omc * kk[i] for i in range(9)]
 
 
 class TruckBody(CoupledMotion):
@@ -215,6 +237,9 @@ class TruckBody(CoupledMotion):
     # ---------------------------------------------------------------- stepping
     def poses(self, t) -> np.ndarray:
         t = np.atleast_1d(np.asarray(t, float))
+        if t.size == 1:  # the coupled run's call: one time
+            k = round((float(t[0]) - self._t) / self._dt)
+            return self._pose_row(min(max(k, 0), self._n))
         k = np.clip(np.rint((t - self._t) / self._dt).astype(int), 0, self._n)
         mats = self._mats
         y = mats["path_x"][k] @ self._x + mats["path_q"][k] @ self._Q  # (len(t), 12)
@@ -223,6 +248,17 @@ class TruckBody(CoupledMotion):
         c = self._ref[None] + d
         T = c - np.einsum("nij,j->ni", R, self._ref)
         return pose_rows(R, T, om, c, vd)
+
+    def _pose_row(self, k: int) -> np.ndarray:
+        """The pose row (1, 21) at step ``k`` of the interval: :meth:`poses` of one time,
+        the same numbers computed on scalars."""
+        mats = self._mats
+        y = (mats["path_x"][k] @ self._x + mats["path_q"][k] @ self._Q).tolist()
+        R = _rotation(y[3:6])
+        c = [r + d for r, d in zip(self._ref.tolist(), y[0:3])]
+        Rp = np.einsum("ij,j->i", np.array(R).reshape(3, 3), self._ref).tolist()
+        T = [ci - ri for ci, ri in zip(c, Rp)]
+        return np.array([R + T + y[9:12] + c + y[6:9]])  # the order of _POSE_ORDER
 
     def update(self, t_s, force_N, torque_N_m) -> None:
         mats = self._mats
@@ -269,9 +305,13 @@ class TruckBody(CoupledMotion):
     def __getstate__(self):
         st = self.__dict__.copy()
         st["_mats"] = None  # rebuilt by start()
+        if self._rec_y:  # one array, not one pickled array per coupling step
+            st["_rec_y"] = np.array(self._rec_y, float)
         return st
 
     def __setstate__(self, st):
+        if isinstance(st.get("_rec_y"), np.ndarray):
+            st = {**st, "_rec_y": list(st["_rec_y"])}
         self.__dict__.update(st)
         if self._n:
             self._mats = self._matrices()

@@ -9,10 +9,11 @@ another process holds the core it needs, the whole step waits for the scheduler.
   libgomp's ``GOMP_SPINCOUNT``): on free cores as fast as spinning for ever, and they go to
   sleep when the machine is busy;
 * with ``n_threads=None`` the number of threads is re-chosen before every kernel call
-  (``steps_per_call`` steps) from the CPU time the *other* processes of the machine used
-  during the previous call (``/proc/stat`` less this process's own CPU time): a core that
-  another process keeps busy is not given a thread. Processes at a positive nice level
-  are not counted (they yield their core to ours).
+  (``steps_per_call`` steps; at most every 20 ms, ``numba_cpu.backend.RECHOOSE_S``: a
+  coupled run calls once per coupling interval) from the CPU time the *other* processes
+  of the machine used since the previous choice (``/proc/stat`` less this process's own
+  CPU time): a core that another process keeps busy is not given a thread. Processes
+  at a positive nice level are not counted (they yield their core to ours).
 
 Results do not depend on the number of threads (fixed chunks, reductions in chunk order:
 tested), so changing it between calls changes only the speed. BENCHMARKS.md has the

@@ -2,11 +2,17 @@
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
 from hislo.dem.backends import layout as L
 from hislo.dem.backends.arrays import allocate, check_group, grow_to_requested
 from hislo.dem.backends.threads import ThreadChooser, configure_openmp
+
+# the thread count is chosen again after this much wall time [s] (the chooser's own
+# shortest sampling window, threads.ThreadChooser.others_busy_cores)
+RECHOOSE_S = 0.02
 
 
 class NumbaBackend:
@@ -18,6 +24,10 @@ class NumbaBackend:
         self.chooser = None
         self.scratch = None
         self._rolling = False
+        self._driver = None
+        self._call = None  # driver.run_steps without numba's per-call typing
+        self._threads = None  # the chooser's last count and when it was asked [s]
+        self._chosen_at = 0.0
 
     def prepare(self, arrays, settings) -> None:
         """Thread set-up (bounded spinning, thread count per call: threads.py), the
@@ -25,6 +35,12 @@ class NumbaBackend:
         configure_openmp(settings.thread_wait)
         import numba
 
+        from hislo.dem.backends.numba_cpu import driver
+
+        self._driver = driver  # run() calls it once per coupling interval: no import there
+        if getattr(self, "_call", None) is None:
+            self._call = driver.DirectCall(driver.run_steps, 11)
+        self._threads = None
         if self.chooser is None:
             self.chooser = ThreadChooser(settings.n_threads, numba.config.NUMBA_NUM_THREADS)
         self._rolling = bool(settings.rolling)
@@ -47,23 +63,21 @@ class NumbaBackend:
         """Advance ``n_steps`` (or only evaluate the forces: ``setup``); tracker samples
         go to ``log``. Returns (status, steps done); lists that are too short are
         enlarged and the run goes on."""
-        from hislo.dem.backends.numba_cpu.driver import MODE_RESUME, MODE_RUN, MODE_SETUP, run_steps
-
-        import numba
-
-        numba.set_num_threads(self.chooser.threads())
+        driver = self._driver
+        run_steps, MODE_RESUME, MODE_SETUP = self._call, driver.MODE_RESUME, driver.MODE_SETUP
+        self._set_threads()
         every = int(arrays.params.ints[L.IP_RECORD_EVERY])
         nslot = arrays.trackers.load.shape[0]
         rec = self._records(n_steps // every + 2, nslot)
         istat = arrays.status.counters
-        mode = MODE_SETUP if setup else MODE_RUN
+        mode = MODE_SETUP if setup else driver.MODE_RUN
         done = 0
         while True:
             status = run_steps(arrays.particles, arrays.wall_slots, arrays.pairs,
                                arrays.candidates, arrays.planes, arrays.meshes,
                                arrays.trackers, arrays.params, self.scratch, rec,
                                arrays.status, np.ascontiguousarray(poses[done:]),
-                               n_steps - done, mode)
+                               int(n_steps - done), mode)
             log.append_raw(rec.step, rec.load, rec.max_abs, rec.max_mag,
                            int(istat[L.IS_REC_COUNT]))
             done += int(istat[L.IS_STEPS_DONE])
@@ -72,6 +86,19 @@ class NumbaBackend:
             self._grow(arrays)
             if mode != MODE_SETUP:
                 mode = MODE_RESUME
+
+    def _set_threads(self) -> None:
+        """numba's thread count for the next call: the chooser's count, asked again when
+        ``RECHOOSE_S`` of wall time have passed since it was last asked (a coupled run
+        calls once per coupling interval, a fraction of a millisecond: sampling the
+        machine every call would cost more than the interval's own work, and over so
+        short a window the chooser sees no load, :mod:`~hislo.dem.backends.threads`)."""
+        import numba
+
+        now = time.monotonic()
+        if self._threads is None or now - self._chosen_at >= RECHOOSE_S:
+            self._threads, self._chosen_at = self.chooser.threads(), now
+        numba.set_num_threads(self._threads)  # every call: other code may have changed it
 
     def _records(self, n: int, nslot: int):
         """The record arrays of one call, re-used while their size fits (a coupled run

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 from hislo.dem.backends.layout import (
@@ -97,3 +98,63 @@ def run_steps(p, ws, pr, cd, pl, me, tr, prm, scr, rec, st, poses, n_steps, mode
         if first_error(scr.error, istat):
             return STATUS_ERROR
     return STATUS_OK
+
+
+class DirectCall:
+    """A compiled function called without numba's type resolution of every call.
+
+    Calling a numba dispatcher types every argument first: for the eleven array groups
+    of :func:`run_steps` (named tuples of about 70 arrays) that costs about 15 µs a call,
+    as much as a step of a small bed, and a coupled run (:mod:`hislo.dem.coupled`) calls
+    once per coupling interval. The groups are immutable tuples of arrays whose types
+    cannot change, so the compiled entry point numba would choose is found once for the
+    groups (by identity, kept referenced) and the type of the other array arguments, and
+    called directly; anything not found (not yet compiled, other types, another numba)
+    goes through the dispatcher as before. Same compiled code, same results.
+
+    Parameters
+    ----------
+    dispatcher : numba dispatcher
+    n_groups : int
+        How many leading arguments are array groups (named tuples of arrays).
+    """
+
+    def __init__(self, dispatcher, n_groups: int):
+        self.dispatcher = dispatcher
+        self.n_groups = n_groups
+        self._key = None
+        self._groups = None
+        self._entry = None
+
+    def __call__(self, *args):
+        k = self.n_groups
+        key = (*map(id, args[:k]), *map(_type_key, args[k:]))
+        if key != self._key:
+            entry = self._entry_point(args)
+            if entry is None and not getattr(self.dispatcher, "overloads", None):
+                return self.dispatcher(*args)  # compiles (or loads) it: look again next call
+            self._key, self._groups, self._entry = key, args[:k], entry
+        if self._entry is None:
+            return self.dispatcher(*args)
+        return self._entry(*args)
+
+    def _entry_point(self, args):
+        """The compiled entry point for exactly these argument types, or None."""
+        try:
+            sig = tuple(self.dispatcher.typeof_pyval(a) for a in args)
+            return self.dispatcher.overloads[sig].entry_point
+        except (AttributeError, KeyError, TypeError, ValueError):
+            return None
+
+
+# the array flags numba's type of an array depends on (layout, alignment, read-only):
+# NPY_ARRAY_C_CONTIGUOUS, _F_CONTIGUOUS, _ALIGNED, _WRITEABLE
+_TYPE_FLAGS = 0x0001 | 0x0002 | 0x0100 | 0x0400
+
+
+def _type_key(a):
+    """What numba's type of an argument depends on: an array's dtype, dimensions and
+    flags; the Python type of anything else."""
+    if isinstance(a, np.ndarray):
+        return type(a), a.dtype.num, a.ndim, a.flags.num & _TYPE_FLAGS
+    return type(a)
