@@ -234,6 +234,20 @@ class TruckBody(CoupledMotion):
         """The coupling interval h in use [s] (after :meth:`start`)."""
         return self._n * self._dt
 
+    @property
+    def reference_point_m(self) -> np.ndarray:
+        """P, the mesh's reference point in body axes [m] (after :meth:`start`): the
+        point the wrench's torque is taken about."""
+        return self._ref.copy()
+
+    def carry_at_rest(self, load, duration_s: float):
+        """The truck carried on for ``duration_s`` [s] with ``load`` (a
+        :class:`~hislo.dem.coupled.RestingLoad`) rigid on the load body: see
+        :func:`hislo.vibration.carry.carry_at_rest` (returns the response recorded)."""
+        from hislo.vibration.carry import carry_at_rest
+
+        return carry_at_rest(self, load, duration_s)
+
     # ---------------------------------------------------------------- stepping
     def poses(self, t) -> np.ndarray:
         t = np.atleast_1d(np.asarray(t, float))
