@@ -171,13 +171,25 @@ def run_case(fn: Callable[[Any], Any], payload: Any) -> Outcome:
 
 
 def _single_threaded():
-    """Context limiting BLAS/OpenMP thread pools to one thread (no-op without threadpoolctl)."""
+    """Context limiting BLAS/OpenMP thread pools to one thread (no-op without threadpoolctl).
+
+    threadpoolctl limits the libraries loaded when the context is entered: scipy ships
+    its own OpenBLAS, loaded on the first ``import scipy.linalg``, so it is loaded here
+    first. Otherwise the first case of a fresh worker (or of a process that had not
+    imported it) ran scipy's BLAS on every core and the rest on one, and a two-way
+    case's coupled truck (scipy linear algebra at every coupling interval, then the
+    chaotic DEM) gave other numbers for the same seed.
+    """
     try:
         from threadpoolctl import threadpool_limits
     except ImportError:  # pragma: no cover  (a core dependency; kept importable without)
         import contextlib
 
         return contextlib.nullcontext()
+    try:
+        import scipy.linalg  # noqa: F401  (its OpenBLAS, so that the limit reaches it)
+    except ImportError:  # pragma: no cover  (scipy is a core dependency)
+        pass
     return threadpool_limits(limits=1)
 
 
