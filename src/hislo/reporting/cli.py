@@ -8,6 +8,7 @@ import typer
 
 from hislo.errors import InputError
 from hislo.study.coupling import COUPLINGS
+from hislo.study.options_cli import WORKERS
 from hislo.units import option_parser, parse_choice
 
 reproduce_app = typer.Typer(rich_markup_mode=None, help="Recompute published results and compare with them.",
@@ -47,6 +48,10 @@ def thesis_cmd(
     scheduler: str = typer.Option(None, "--scheduler",
                                   help="Address of a running dask scheduler (with "
                                        "--executor dask)."),
+    workers: int = typer.Option(None, "--workers",
+                                help="Worker processes of the ensemble members (with "
+                                     "--seeds; default: as many as members to run, at most "
+                                     "the CPU count).", parser=WORKERS),
     coupling: str = typer.Option("one-way", "--coupling",
                                  help="DEM and truck coupling: one-way (the thesis's chain, "
                                       "fixed body), two-way (the body on the truck's "
@@ -54,7 +59,9 @@ def thesis_cmd(
                                       "both; two-way and both also write "
                                       "coupling_comparison.csv (pass peaks, cushioning, "
                                       "seat/lumbar/cervical r.m.s., VDV, S_ed at every "
-                                      "height; one seed; DEM only).",
+                                      "height; DEM only; with --seeds the means over the "
+                                      "seeds, their 95 % intervals and whether the "
+                                      "difference exceeds the seed scatter).",
                                  parser=option_parser(parse_choice, COUPLINGS, "--coupling")),
 ):
     """Recompute the thesis's tables (Ali 2016) and write a comparison with them."""
@@ -68,7 +75,7 @@ def thesis_cmd(
     console = plain_console()
     hs = parse_heights(heights)
     impact_options(impact, {})  # an unknown model is named before any table is computed
-    seed_list = _check_seeds(seeds, skip_dem, executor, scheduler)
+    seed_list = _check_seeds(seeds, skip_dem, executor, scheduler, workers)
     from hislo.reporting.reproduce import check_coupling
 
     check_coupling(coupling, skip_dem, seed_list)
@@ -80,17 +87,20 @@ def thesis_cmd(
 
         paths = reproduce_thesis(out, hs, skip_dem=skip_dem, impact_model=impact,
                                  progress=progress, seeds=seed_list, executor=executor,
-                                 scheduler=scheduler, coupling=coupling)
+                                 workers=workers, scheduler=scheduler, coupling=coupling)
     console.print(styled(f"wrote {len(paths)} files to {out}", style="green"))
     _print_comparison(console, out / "comparison_vs_thesis.csv")
 
 
-def _check_seeds(seeds, skip_dem: bool, executor: str, scheduler):
+def _check_seeds(seeds, skip_dem: bool, executor: str, scheduler, workers=None):
     """The ensemble's seeds (None: one run), the options checked before any work."""
     if seeds is None:
         if executor != "serial" or scheduler is not None:
             raise InputError("--executor", executor, "serial without --seeds",
                              "--executor and --scheduler place the DEM seed ensemble (--seeds)")
+        if workers is not None:
+            raise InputError("--workers", workers, "only with --seeds",
+                             "--workers is the worker count of the DEM seed ensemble")
         return None
     from hislo.study.dem_ensemble import parse_seeds
 

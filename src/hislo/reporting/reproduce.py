@@ -42,10 +42,12 @@ def reproduce_thesis(out: Path, heights_m=None, skip_dem: bool = True,
                      coupling: str = "one-way") -> list[Path]:
     """Run every available reproduction; return the files written.
 
-    ``coupling`` ``two-way`` or ``both`` (DEM, one seed) also runs the DEM two-way at
-    every height and writes ``coupling_comparison.csv``
+    ``coupling`` ``two-way`` or ``both`` (DEM) also runs the DEM two-way at every height
+    and writes ``coupling_comparison.csv``
     (:func:`hislo.study.coupling.coupling_comparison`); the thesis's tables stay those of
-    the one-way chain.
+    the one-way chain. With ``seeds`` each coupling is a seed ensemble of whole cases at
+    every height, on the same executor (the one-way members on the DEM runs of the
+    thesis tables' ensemble), and the table adds the intervals.
 
     ``seeds`` (a sequence, or ``--seeds`` text: ``"8"`` = 1..8, ``"1,2,3"``) runs the DEM
     tables as seed ensembles (:func:`dem_ensemble_tables`) on ``executor`` (``serial``,
@@ -89,7 +91,8 @@ def reproduce_thesis(out: Path, heights_m=None, skip_dem: bool = True,
 
             scenarios = {float(h): dem._thesis_scenario(h) for h in heights_m}
             paths.append(coupling_comparison(out, scenarios, dem_settings or DumpSettings(),
-                                             coupling, step))
+                                             coupling, step, seeds, executor, workers,
+                                             scheduler))
     vib = _optional("hislo.vibration.reproduce")
     if vib is not None and hasattr(vib, "thesis_vibration_tables"):
         step("truck and seat vibration, Tables 5.4, 5.5, 6.8-6.9")
@@ -113,8 +116,9 @@ def _say_clearance_off(base, heights_m, step) -> None:
              "as the thesis ran them")
 
 
-def check_coupling(coupling: str, skip_dem: bool, seeds) -> None:
-    """``--coupling``: one-way, two-way or both; the comparison needs the DEM, one seed."""
+def check_coupling(coupling: str, skip_dem: bool, seeds=None) -> None:
+    """``--coupling``: one-way, two-way or both; the comparison needs the DEM (one seed,
+    or a seed ensemble with ``--seeds``: ``seeds`` is accepted for the callers' sake)."""
     from hislo.errors import InputError
     from hislo.study.coupling import COUPLINGS
 
@@ -123,9 +127,6 @@ def check_coupling(coupling: str, skip_dem: bool, seeds) -> None:
     if coupling != "one-way" and skip_dem:
         raise InputError("--coupling", coupling, "one-way with --skip-dem",
                          "the two-way run is a DEM run (docs/cosimulation.md)")
-    if coupling != "one-way" and seeds is not None:
-        raise InputError("--coupling", coupling, "one-way with --seeds",
-                         "two-way seed ensembles are not built yet: one seed a height")
 
 
 def dem_ensemble_tables(out: Path, heights_m, seeds, settings=None, executor: str = "serial",

@@ -267,41 +267,52 @@ def case_figures(case) -> dict:
 
 
 def coupling_comparison(out_dir, scenarios: dict, dem_settings, coupling: str = "both",
-                        progress=None):
+                        progress=None, seeds=None, executor: str = "serial",
+                        workers: int | None = None, scheduler: str | None = None):
     """``coupling_comparison.csv``: one-way and two-way side by side at every height.
 
     Parameters
     ----------
     out_dir : Path
-        The table goes here; the one-way runs in ``dem_Ht_<h>m/`` (those of the thesis's
-        DEM tables, resumed), the two-way runs in ``dem_Ht_<h>m_two_way/``, the settled
-        fill shared in ``dem_fill_cache/`` (as :func:`hislo.dumping.reproduce.
-        thesis_dem_tables` keeps it).
+        The table goes here. One seed: the one-way runs in ``dem_Ht_<h>m/`` (those of
+        the thesis's DEM tables, resumed), the two-way runs in ``dem_Ht_<h>m_two_way/``,
+        the settled fill shared in ``dem_fill_cache/`` (as :func:`hislo.dumping.
+        reproduce.thesis_dem_tables` keeps it). With ``seeds``: see
+        :func:`coupling_ensemble`.
     scenarios : dict
         ``{H_t [m]: Scenario}`` of the thesis's case at each height.
     dem_settings : DumpSettings
-        Of both runs (one seed: a single run's difference may lie inside the seed spread,
-        docs/cosimulation.md).
+        Of every run (its ``seed`` the one run's; with ``seeds`` replaced by each
+        member's).
     coupling : str
         ``two-way`` (the two-way column only) or ``both``.
+    seeds : sequence of int, or str, optional
+        ``--seeds`` (``"8"`` = 1..8, ``"1,2,3"``): a seed ensemble of whole cases per
+        coupling and height (:func:`coupling_ensemble`), the columns the means and their
+        intervals (:func:`seed_comparison_row`). None: one run per coupling and height,
+        seed ``dem_settings.seed`` (a single pair's difference may lie inside the seed
+        spread, docs/cosimulation.md).
+    executor, workers, scheduler
+        Where the ensemble members run (:func:`hislo.study.executors.make_executor`).
 
     Returns
     -------
     Path
         Columns ``dumping_distance_Ht_m``, ``quantity``, ``unit``, ``one_way``,
-        ``two_way``, ``difference_percent`` (two-way against one-way).
+        ``two_way``, ``difference_percent`` (two-way against one-way); with ``seeds``
+        then :data:`SEED_COLUMNS`.
     """
     from pathlib import Path
-
-    from hislo.io import write_csv_atomic
 
     if coupling not in ("two-way", "both"):
         raise InputError("--coupling", coupling, "two-way or both for the comparison")
     say = progress or (lambda msg: None)
     runs = ("one-way", "two-way") if coupling == "both" else ("two-way",)
     out = Path(out_dir)
-    cols = {k: [] for k in ("dumping_distance_Ht_m", "quantity", "unit", "one_way",
-                            "two_way", "difference_percent")}
+    if seeds is not None:
+        place = {"executor": executor, "workers": workers, "scheduler": scheduler}
+        return _seed_comparison(out, scenarios, dem_settings, runs, seeds, place, say)
+    cols = {k: [] for k in BASE_COLUMNS}
     for h in sorted(scenarios, reverse=True):
         figs = {}
         for c in runs:
@@ -316,4 +327,145 @@ def coupling_comparison(out_dir, scenarios: dict, dem_settings, coupling: str = 
                     else None)
             for k, v in zip(cols, (h, q, unit, one, two, diff)):
                 cols[k].append(v)
+    return _write_comparison(out, cols)
+
+
+BASE_COLUMNS = ("dumping_distance_Ht_m", "quantity", "unit", "one_way", "two_way",
+                "difference_percent")
+"""The columns of ``coupling_comparison.csv`` (one seed: each run's value; with seeds:
+the means over the seeds)."""
+
+SEED_COLUMNS = ("n", "one_way_ci95_low", "one_way_ci95_high", "two_way_ci95_low",
+                "two_way_ci95_high", "difference_ci95_low", "difference_ci95_high",
+                "difference_beyond_scatter")
+"""The columns ``--seeds`` adds after :data:`BASE_COLUMNS` (:func:`seed_comparison_row`)."""
+
+COUPLING_WORDS = {"one-way": "one-way (body held fixed while the rock lands, as in the "
+                             "thesis)",
+                  "two-way": "two-way (body riding on the truck's suspension while the "
+                             "rock lands)"}
+"""How the progress lines name each coupling."""
+
+
+def _write_comparison(out, cols: dict):
+    from hislo.io import write_csv_atomic
+
     return write_csv_atomic(out / "coupling_comparison.csv", cols, digits=6)
+
+
+def _seed_comparison(out, scenarios: dict, dem_settings, runs, seeds, place: dict, say):
+    """The comparison over seed ensembles (:func:`coupling_comparison` with ``seeds``)."""
+    from hislo.study.dem_ensemble import parse_seeds
+
+    seeds = parse_seeds(seeds) if isinstance(seeds, (str, int)) else tuple(seeds)
+    cols = {k: [] for k in BASE_COLUMNS + SEED_COLUMNS}
+    for h in sorted(scenarios, reverse=True):
+        members = {c: coupling_ensemble(scenarios[h], dem_settings, seeds, out, h, c, place,
+                                        say).members for c in runs}
+        for q, unit in COMPARISON_QUANTITIES:
+            one = members["one-way"].get(q, ()) if "one-way" in members else None
+            row = seed_comparison_row(one, members["two-way"].get(q, ()))
+            for k, v in zip(cols, (h, q, unit, *row)):
+                cols[k].append(v)
+    return _write_comparison(out, cols)
+
+
+def coupling_ensemble(scenario, dem_settings, seeds, out, height_m: float, coupling: str,
+                      place: dict | None = None, say=None):
+    """The seed ensemble of whole cases (:func:`coupled_case`'s settings) of one coupling
+    at one height (:func:`hislo.study.dem_ensemble.run_case_ensemble`: resumable, on the
+    study executors), each member's row with :data:`COMPARISON_QUANTITIES`
+    (:func:`case_figures`).
+
+    Folders in ``out``: ``dem_Ht_<h>m_two_way/`` (``seed_<n>/`` each member's two-way
+    run and ``member.json``, ``ensemble_members.csv``, ``ensemble_summary.csv``);
+    ``dem_Ht_<h>m_one_way/`` (the tables and each member's ``seed_<n>/member.json``): a
+    one-way member's DEM run is the thesis tables' member of the same seed,
+    ``dem_Ht_<h>m/seed_<n>/`` (:func:`hislo.reporting.reproduce.dem_ensemble_tables`),
+    resumed there (same scenario and DumpSettings: its finished passes are reloaded), and
+    the member adds the truck and seat response with the mass schedule and the shift's
+    exposure. Its record is its own: the thesis member's row has the DEM figures only,
+    and the case's settings are part of a case member's key.
+
+    Returns
+    -------
+    hislo.study.dem_ensemble.EnsembleResult
+    """
+    from hislo.study.case import RunSettings
+    from hislo.study.dem_ensemble import run_case_ensemble
+
+    say = say or (lambda msg: None)
+    tag = f"dem_Ht_{height_m:.2f}m"
+    dem = dem_settings.model_copy(update={"coupling": coupling}).model_dump(mode="json")
+    settings = RunSettings("dem", {"settings": dem, "coupling": coupling}, 1000.0,
+                           spinal=True)
+    runs = out / tag if coupling == "one-way" else None
+    where = (f"; the DEM runs of the thesis tables ({tag}/seed_<n>/) reused where "
+             "finished, the truck and seat response added" if runs is not None else "")
+    say(f"coupling comparison at H_t = {height_m:.2f} m, {COUPLING_WORDS[coupling]}: "
+        f"{len(seeds)} seeds ({', '.join(map(str, seeds))}){where}")
+    res, _ = run_case_ensemble(scenario, settings, seeds,
+                               out / f"{tag}_{coupling.replace('-', '_')}",
+                               on_member=_member_words(height_m, coupling, len(seeds), say),
+                               run_dir=runs, figures=case_figures, **(place or {}))
+    return res
+
+
+def _member_words(height_m: float, coupling: str, count: int, say):
+    """The progress line of each finished member: its pass-1 peak and seat r.m.s."""
+    done = []
+
+    def said(record: dict, how: str) -> None:
+        done.append(record["seed"])
+        row = record["row"]
+        when = ("kept from an earlier run" if how == "resumed" else
+                f"finished in {record.get('wall_s', float('nan')) / 60:.1f} min")
+        say(f"H_t = {height_m:.2f} m {coupling}, seed {record['seed']} {when} "
+            f"({len(done)} of {count}): pass-1 dynamic peak "
+            f"{row.get('pass1_peak_dynamic_force_kN', float('nan')):.0f} kN, seat vertical "
+            f"r.m.s. {row.get('seat_rms_z_m_s2', float('nan')):.2f} m/s2")
+    return said
+
+
+def seed_comparison_row(one_way, two_way) -> tuple:
+    """The comparison of one quantity over the seeds: the columns from ``one_way`` on.
+
+    Parameters
+    ----------
+    one_way, two_way : sequence of float, or None
+        The members' values (``one_way`` None: not run); NaN (a figure a member lacks)
+        left out.
+
+    Returns
+    -------
+    tuple
+        ``one_way``, ``two_way`` (the means), ``difference_percent`` (100 (mean₂ −
+        mean₁)/mean₁), ``n`` (the members with a value; the smaller count where the two
+        couplings differ), each mean's Student-t 95 % interval
+        (:func:`hislo.study.ensemble.mean_interval`), the Welch 95 % interval of mean₂ −
+        mean₁ in the quantity's unit (:func:`hislo.study.verify.welch_interval`) and
+        ``difference_beyond_scatter`` (True where that interval excludes 0; None without
+        an interval: fewer than two seeds, or no one-way run). NaN where undefined.
+    """
+    from hislo.study.ensemble import mean_interval
+    from hislo.study.verify import welch_interval
+
+    nan = float("nan")
+    two = _finite(two_way)
+    m2, _, lo2, hi2 = mean_interval(two)
+    if one_way is None:
+        return (nan, m2, nan, int(two.size), nan, nan, lo2, hi2, nan, nan, None)
+    one = _finite(one_way)
+    m1, _, lo1, hi1 = mean_interval(one)
+    pct = 100.0 * (m2 - m1) / m1 if np.isfinite(m1) and m1 != 0 and np.isfinite(m2) else nan
+    iv = (welch_interval(two, one) if one.size and two.size
+          else {"low": nan, "high": nan})
+    lo, hi = iv["low"], iv["high"]
+    beyond = bool(lo > 0 or hi < 0) if np.isfinite(lo) and np.isfinite(hi) else None
+    return (m1, m2, pct, int(min(one.size, two.size)), lo1, hi1, lo2, hi2, lo, hi, beyond)
+
+
+def _finite(values) -> np.ndarray:
+    """The finite numbers of a member column (None and NaN left out)."""
+    v = np.array([x for x in (values or ()) if x is not None], dtype=float)
+    return v[np.isfinite(v)]

@@ -20,6 +20,9 @@ Output folder layout (``out_dir``)::
     ensemble_members.csv   one row a seed: ``seed`` and every per-run figure
     ensemble_summary.csv   quantity, unit, n, mean, std, ci95_low, ci95_high, min, max, note
 
+With ``run_dir`` a member's run goes to ``run_dir/seed_<n>/`` instead (only its
+``member.json`` in ``seed_<n>/``): the runs of another ensemble, resumed there.
+
 Resume: a member whose ``member.json`` exists for the same inputs is not recomputed (after
 a kill -9 too: the file is complete or absent); an interrupted member resumes from its own
 ``work/`` checkpoints. Both tables are rewritten (atomically) each time a member finishes.
@@ -113,13 +116,20 @@ def member_key(scenario_dict: dict, settings_dict: dict, body, case=None) -> str
 
 
 def seed_payload(scenario_dict: dict, settings, seed: int, folder, body=None,
-                 case: dict | None = None) -> dict:
+                 case: dict | None = None, run_dir=None, figures=None) -> dict:
     """The payload of the member of ``seed`` in ``folder`` (:func:`run_member`): the
     settings with the member's seed and the key it is resumed by (:func:`member_key`), one
-    definition for every study that runs members (an ensemble, the DEM sensitivity study)."""
+    definition for every study that runs members (an ensemble, the DEM sensitivity study).
+
+    ``run_dir`` (default ``folder``) is where the member's DEM run goes: another
+    ensemble's member folder with the same run is resumed there, not recomputed (the
+    folder does not change the numbers: not in the key). ``figures`` (a module-level
+    function of the member's CaseResult returning ``{name: value}``) adds figures to a
+    case member's row."""
     s = settings.model_copy(update={"seed": int(seed)}).model_dump(mode="json")
     return {"scenario": scenario_dict, "settings": s, "out_dir": str(folder),
-            "key": member_key(scenario_dict, s, body, case), "body": body, "case": case}
+            "key": member_key(scenario_dict, s, body, case), "body": body, "case": case,
+            "run_dir": None if run_dir is None else str(run_dir), "figures": figures}
 
 
 def run_member(payload: dict) -> dict:
@@ -130,9 +140,11 @@ def run_member(payload: dict) -> dict:
     payload : dict
         ``{"scenario": scenario dict, "settings": DumpSettings dict (with the member's
         seed), "out_dir": member folder, "key": member_key, "body": PartMesh or None,
-        "case": RunSettings dict or None}``. With ``case`` the member is a whole case
-        (``hislo run --impact dem --seeds``): the vibration and exposure stages run on the
-        member's force history and their columns join the row (:func:`case_columns`).
+        "case": RunSettings dict or None, "run_dir": folder of the DEM run or None (the
+        member folder), "figures": function or None}`` (:func:`seed_payload`). With
+        ``case`` the member is a whole case (``hislo run --impact dem --seeds``): the
+        vibration and exposure stages run on the member's force history and their columns
+        join the row (:func:`case_columns`).
 
     Returns
     -------
@@ -147,11 +159,14 @@ def run_member(payload: dict) -> dict:
     scenario = scenario_from_dict(payload["scenario"], "ensemble scenario")
     settings = DumpSettings(**payload["settings"])
     out = Path(payload["out_dir"])
-    res = run_dumping(scenario, settings, out, progress=False, body=payload.get("body"),
+    run = Path(payload.get("run_dir") or out)
+    res = run_dumping(scenario, settings, run, progress=False, body=payload.get("body"),
                       coupled_body=_coupled_body(scenario, settings, payload.get("case")))
     row = member_row(settings.seed, res)
     if payload.get("case") is not None:
-        row.update(case_columns(scenario, payload["case"], payload["settings"], out))
+        cols = case_columns(scenario, payload["case"], payload["settings"], run,
+                            payload.get("figures"))
+        row.update({k: v for k, v in cols.items() if k not in row})  # the run's own first
     record = {"seed": settings.seed, "key": payload["key"], "row": row, "wall_s": res.wall_s}
     write_json_atomic(out / MEMBER_FILE, record)
     return record
@@ -183,20 +198,26 @@ def member_case_settings(case_settings: dict, dem_settings: dict, out_dir) -> "R
     return replace(rs, impact_model="dem", impact_options=opts)
 
 
-def case_columns(scenario, case_settings: dict, dem_settings: dict, out_dir) -> dict:
+def case_columns(scenario, case_settings: dict, dem_settings: dict, out_dir,
+                 figures=None) -> dict:
     """The response and exposure columns (:mod:`hislo.study.columns`) of a member's case;
-    the force columns are the member's own figures already."""
+    the force columns are the member's own figures already. ``figures(case)`` (optional)
+    adds the figures it names that are not columns (None as NaN)."""
     from hislo.study.case import run_case
     from hislo.study.columns import BY_NAME, case_row
 
     case = run_case(scenario, member_case_settings(case_settings, dem_settings, out_dir))
-    return {k: v for k, v in case_row(case).items()
+    cols = {k: v for k, v in case_row(case).items()
             if k not in BY_NAME or BY_NAME[k].stage != "impact"}
+    if figures is not None:
+        cols.update({k: math.nan if v is None else v for k, v in figures(case).items()
+                     if k not in cols})
+    return cols
 
 
 def run_case_ensemble(scenario, settings, seeds, out_dir, *, executor: str = "serial",
                       workers: int | None = None, scheduler: str | None = None,
-                      on_member=None):
+                      on_member=None, run_dir=None, figures=None):
     """``hislo run --impact dem --seeds``: one whole case per seed (DEM, truck and seat,
     shift exposure), tabulated as :func:`run_dem_ensemble` does, in ``out_dir``.
 
@@ -208,12 +229,16 @@ def run_case_ensemble(scenario, settings, seeds, out_dir, *, executor: str = "se
         DumpSettings, the seed replaced by each member's).
     seeds : sequence of int, or str
         As :func:`run_dem_ensemble`.
+    run_dir, figures
+        As :func:`run_dem_ensemble` (where the members' DEM runs go; figures added to
+        each member's row).
 
     Returns
     -------
     EnsembleResult, RunSettings
         The ensemble, and the settings of the first seed's case (its run resumes from
-        ``out_dir/seed_<first>``: the main job reports that member in full).
+        ``out_dir/seed_<first>``, or ``run_dir/seed_<first>``: the main job reports that
+        member in full).
     """
     from hislo.dumping.settings import DumpSettings
 
@@ -231,10 +256,12 @@ def run_case_ensemble(scenario, settings, seeds, out_dir, *, executor: str = "se
     case["impact_options"] = {k: v for k, v in case["impact_options"].items()
                               if k not in ("settings", "out_dir")}  # the member's own
     res = run_dem_ensemble(scenario, dem, seeds, out_dir, executor=executor, workers=workers,
-                           scheduler=scheduler, on_member=on_member, case_settings=case)
+                           scheduler=scheduler, on_member=on_member, case_settings=case,
+                           run_dir=run_dir, figures=figures)
     first = res.seeds[0]
     member = dem.model_copy(update={"seed": first}).model_dump(mode="json")
-    return res, member_case_settings(case, member, Path(out_dir) / f"seed_{first}")
+    runs = Path(out_dir if run_dir is None else run_dir)
+    return res, member_case_settings(case, member, runs / f"seed_{first}")
 
 
 def load_member(folder: Path, key: str) -> dict | None:
@@ -289,7 +316,8 @@ def run_dem_ensemble(scenario, settings=None, seeds: Sequence[int] | str = (1,),
                      executor: str = "serial", workers: int | None = None,
                      scheduler: str | None = None, body=None,
                      on_member: Callable[[dict, str], None] | None = None,
-                     case_settings: dict | None = None) -> EnsembleResult:
+                     case_settings: dict | None = None, run_dir=None,
+                     figures=None) -> EnsembleResult:
     """Run ``scenario`` once per seed with the DEM and tabulate the members and their spread.
 
     Parameters
@@ -311,6 +339,15 @@ def run_dem_ensemble(scenario, settings=None, seeds: Sequence[int] | str = (1,),
         Called as each member is known, ``how`` = ``"computed"`` or ``"resumed"``.
     case_settings : dict, optional
         RunSettings (as a dict) of a whole case per member (:func:`run_case_ensemble`).
+    run_dir : path, optional
+        Where the members' DEM runs go, ``run_dir/seed_<n>`` (default ``out_dir/seed_<n>``,
+        beside ``member.json``): the folders of another ensemble of the same runs, resumed
+        there and not recomputed (``hislo reproduce thesis --coupling both --seeds``: the
+        one-way cases on the thesis tables' members).
+    figures : callable, optional
+        With ``case_settings``: a module-level function of the member's CaseResult whose
+        figures join the row where the row has no figure of that name
+        (:func:`case_columns`).
 
     Raises
     ------
@@ -328,8 +365,9 @@ def run_dem_ensemble(scenario, settings=None, seeds: Sequence[int] | str = (1,),
     scen = scenario_to_dict(scenario)
     payloads, records = {}, {}
     for seed in seeds:
+        runs = None if run_dir is None else Path(run_dir) / f"seed_{seed}"
         payloads[seed] = seed_payload(scen, settings, seed, out / f"seed_{seed}", body,
-                                      case_settings)
+                                      case_settings, runs, figures)
         records[seed] = load_member(out / f"seed_{seed}", payloads[seed]["key"])
     result = EnsembleResult(seeds, {}, {}, out_dir=out)
     for seed in seeds:

@@ -140,17 +140,16 @@ def test_coupling_words_only_for_two_way():
     assert coupling_words(r) is None
 
 
-def test_reproduce_coupling_is_refused_without_the_dem_or_with_seeds():
+def test_reproduce_coupling_is_refused_without_the_dem():
     from hislo.reporting.reproduce import check_coupling
 
     check_coupling("one-way", True, None)  # the default: as before
     check_coupling("both", False, None)
+    check_coupling("two-way", False, (1, 2))  # seed ensembles of both couplings
     with pytest.raises(InputError, match="one-way, two-way, both"):
         check_coupling("three-way", False, None)
     with pytest.raises(InputError, match="--skip-dem"):
         check_coupling("both", True, None)
-    with pytest.raises(InputError, match="--seeds"):
-        check_coupling("two-way", False, (1, 2))
 
 
 def test_case_figures_of_the_two_way_case(two_way_case):
