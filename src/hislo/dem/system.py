@@ -709,8 +709,8 @@ class DemSystem:
         dt = self.settings.dt_s
         for m in meshes:
             mesh = self._meshes[m]
-            load = self.a.trackers.load[int(self.a.meshes.slot[m])]
-            mesh.motion.update(self.time_s, load[:3].copy(), load[3:].copy())
+            load = self.a.trackers.load[int(self.a.meshes.slot[m])].copy()
+            mesh.motion.update(self.time_s, load[:3], load[3:])
             self._coupling_left[m] = int(mesh.motion.coupling_steps(dt))
 
     def _coupled_meshes(self) -> list[int]:
@@ -740,9 +740,15 @@ class DemSystem:
             known = self._moving_known = (moving, bool(moving.any()))
         if self.log.n_samples == n_before or not known[1]:
             return
-        idx = self.log.steps_since(n_before) - (step0 + 1)
-        if idx[0] < 0 or idx[-1] >= poses.shape[0]:  # (samples in step order)
-            idx = np.clip(idx, 0, poses.shape[0] - 1)
+        steps = self.log.steps_since(n_before)
+        last = poses.shape[0] - 1
+        if steps.size == 1:  # one sample (a coupling interval's): no index arrays
+            j = min(max(int(steps[0]) - step0 - 1, 0), last)
+            self.log.append_pose_rows(poses if last == 0 else poses[j:j + 1].copy())
+            return
+        idx = steps - (step0 + 1)
+        if idx[0] < 0 or idx[-1] > last:  # (samples in step order)
+            idx = np.clip(idx, 0, last)
         self.log.append_pose_rows(poses[idx])
 
     def _slot_offsets(self, rows: np.ndarray) -> np.ndarray:

@@ -88,17 +88,19 @@ class NumbaBackend:
                 mode = MODE_RESUME
 
     def _set_threads(self) -> None:
-        """numba's thread count for the next call: the chooser's count, asked again when
-        ``RECHOOSE_S`` of wall time have passed since it was last asked (a coupled run
-        calls once per coupling interval, a fraction of a millisecond: sampling the
-        machine every call would cost more than the interval's own work, and over so
-        short a window the chooser sees no load, :mod:`~hislo.dem.backends.threads`)."""
-        import numba
-
+        """numba's thread count for the next calls: the chooser's count, asked and set
+        again when ``RECHOOSE_S`` of wall time have passed since it was last (a coupled
+        run calls once per coupling interval, a fraction of a millisecond: sampling the
+        machine and setting numba's count every call cost more than a small bed's step,
+        and over so short a window the chooser sees no load,
+        :mod:`~hislo.dem.backends.threads`). Code that changes numba's count in between
+        changes the speed of this backend's calls for that long, not their results."""
         now = time.monotonic()
         if self._threads is None or now - self._chosen_at >= RECHOOSE_S:
+            import numba
+
             self._threads, self._chosen_at = self.chooser.threads(), now
-        numba.set_num_threads(self._threads)  # every call: other code may have changed it
+            numba.set_num_threads(self._threads)
 
     def _records(self, n: int, nslot: int):
         """The record arrays of one call, re-used while their size fits (a coupled run
