@@ -90,6 +90,9 @@ def thesis_cmd(
                                  workers=workers, scheduler=scheduler, coupling=coupling)
     console.print(styled(f"wrote {len(paths)} files to {out}", style="green"))
     _print_comparison(console, out / "comparison_vs_thesis.csv")
+    if coupling != "one-way":
+        for line in coupling_lines(out / "coupling_comparison.csv"):
+            console.print(line)
 
 
 def _check_seeds(seeds, skip_dem: bool, executor: str, scheduler, workers=None):
@@ -112,6 +115,48 @@ def _check_seeds(seeds, skip_dem: bool, executor: str, scheduler, workers=None):
     if scheduler is not None and executor != "dask":
         raise InputError("--scheduler", scheduler, "only with --executor dask")
     return parse_seeds(seeds)
+
+
+COUPLING_SHOWN = {"pass1_peak_dynamic_force_kN": "pass-1 impact peak (dynamic, 0.1 s mean)",
+                  "cushioning_percent": "cushioning of pass 2 by the first pass's rock",
+                  "seat_rms_z_m_s2": "seat vertical r.m.s. over the load",
+                  "a8_m_s2": "operator's daily exposure A(8)",
+                  "vdv8_m_s1_75": "daily vibration dose value VDV(8)",
+                  "s_ed_MPa": "spinal dose S_ed (ISO 2631-5)"}
+"""The figures of ``coupling_comparison.csv`` the console sums up, in a planner's words."""
+
+
+def coupling_lines(path: Path) -> list[str]:
+    """What the two-way coupling changes, one line per height and shown figure: one-way
+    and two-way value (the means with ``--seeds``), the difference and whether it is
+    more than the seed scatter (``difference_beyond_scatter``)."""
+    from hislo.io import read_csv_columns
+
+    cols = read_csv_columns(path) if Path(path).is_file() else {}
+    lines = []
+    for i, q in enumerate(cols.get("quantity", [])):
+        if q not in COUPLING_SHOWN or cols["two_way"][i] == "":
+            continue
+        unit = cols["unit"][i].replace("m/s2", "m/s²").replace("m/s1.75", "m/s^1.75")
+        fig = lambda c: f"{float(cols[c][i]):.4g} {unit}" if cols[c][i] != "" else "not run"
+        diff = cols["difference_percent"][i]
+        lines.append(f"H_t = {float(cols['dumping_distance_Ht_m'][i]):.2f} m, "
+                     f"{COUPLING_SHOWN[q]}: one-way {fig('one_way')}, two-way "
+                     f"{fig('two_way')}" + (f" ({float(diff):+.1f} %" if diff else " (")
+                     + _scatter_words(cols, i) + ")")
+    return lines
+
+
+def _scatter_words(cols: dict, i: int) -> str:
+    """'; more than / within the seed scatter (n seeds)', or why there is no verdict."""
+    sep = "; " if cols["difference_percent"][i] else ""
+    if "difference_beyond_scatter" not in cols:
+        return sep + "one seed each: may lie inside the seed scatter"
+    n, beyond = cols["n"][i], cols["difference_beyond_scatter"][i]
+    if beyond == "":
+        return sep + f"{n} seed(s): no interval"
+    words = "more than" if beyond == "True" else "within"
+    return sep + f"{words} the seed scatter, 95 % interval of {n} seeds"
 
 
 def _print_comparison(console, path: Path) -> None:

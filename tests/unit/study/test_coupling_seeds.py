@@ -120,3 +120,21 @@ def test_the_command_refuses_what_it_cannot_run(tmp_path, capsys):
             main(["reproduce", "thesis", *args, "--out", str(tmp_path / "o")])
         assert exc.value.code == 2
         assert word in capsys.readouterr().err
+
+
+def test_the_console_sums_up_what_two_way_changes(tmp_path):
+    from hislo.io import write_csv_atomic
+    from hislo.reporting.cli import coupling_lines
+
+    base = {"dumping_distance_Ht_m": [7.33, 7.33], "quantity": ["a8_m_s2", "spilled_kg"],
+            "unit": ["m/s2", "kg"], "one_way": [0.626, 1.0], "two_way": [0.648, 2.0],
+            "difference_percent": [3.5, 100.0]}
+    write_csv_atomic(tmp_path / "one.csv", base)
+    assert coupling_lines(tmp_path / "one.csv") == [
+        "H_t = 7.33 m, operator's daily exposure A(8): one-way 0.626 m/s², two-way "
+        "0.648 m/s² (+3.5 %; one seed each: may lie inside the seed scatter)"]
+    seeds = {**base, "n": [4, 4], "difference_beyond_scatter": [False, True]}
+    write_csv_atomic(tmp_path / "seeds.csv", seeds)
+    assert coupling_lines(tmp_path / "seeds.csv")[0].endswith(
+        "(+3.5 %; within the seed scatter, 95 % interval of 4 seeds)")
+    assert coupling_lines(tmp_path / "missing.csv") == []
