@@ -18,7 +18,9 @@ lands. What is checked is bookkeeping and statistics:
   (their pass files untouched, the same pass-1 peak to the last digit);
 - a rerun recomputes only the missing member, on the serial executor, and it equals the
   processes executor's (same seed, same inputs: the engine is deterministic across
-  thread counts and processes, docs/dem.md), the rest taken from the first run.
+  thread counts and processes, docs/dem.md; BLAS single-threaded in every case,
+  hislo.study.executors.run_case), the rest taken from the first run; a third run
+  computes nothing.
 """
 
 import json
@@ -127,4 +129,9 @@ def test_coupling_comparison_over_seeds(tmp_path):
     coupling_comparison(tmp_path, {H: sc}, dem, "both", said.append, seeds=SEEDS)
     kept = [m for m in said if "kept from an earlier run" in m]
     assert len(kept) == 3 and any("two-way, seed 2 finished" in m for m in said)
+    assert path.read_text() == first
+    said.clear()  # and once more: nothing left to compute
+    coupling_comparison(tmp_path, {H: sc}, dem, "both", said.append, seeds=SEEDS)
+    assert sum("kept from an earlier run" in m for m in said) == 4
+    assert not any(" finished in " in m for m in said)
     assert path.read_text() == first
