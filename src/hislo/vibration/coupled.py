@@ -44,25 +44,29 @@ rounded down to a whole number of DEM steps (at least one). With the CAT 793D
 
 The accelerations at the output points (seat, lumbar, cervical ...) are recorded at
 every coupling step, y = C_y x + D_y w (:meth:`TruckBody.response`).
+
+Cost. The exchange happens every interval, often every DEM step: the corrected step,
+the recorded outputs and the pose rows of the next interval's steps are one compiled
+call (:mod:`hislo.vibration.coupled_kernels`), :meth:`TruckBody.poses` reads those rows.
 """
 
 from __future__ import annotations
 
+import contextlib
 import math
 
 import numpy as np
 
 from hislo.dem.backends import layout as L
 from hislo.dem.coupled import CoupledMotion
-from hislo.dem.motion import pose_rows
 from hislo.errors import InputError
 
 DEFAULT_POINTS = ("seat", "lumbar", "cervical")
 
-# the pose row's fields in memory order, as TruckBody._pose_row writes them
+# the pose row's fields in memory order, as coupled_kernels.path_rows writes them
 _POSE_ORDER = (L.POSE_R, L.POSE_T, L.POSE_OMEGA, L.POSE_C, L.POSE_VC, L.N_POSE)
 if _POSE_ORDER != (0, 9, 12, 15, 18, 21):  # pragma: no cover - a layout change
-    raise RuntimeError("TruckBody._pose_row writes the pose fields in the old layout order")
+    raise RuntimeError("coupled_kernels.path_rows writes the pose fields in the old order")
 
 
 def highest_frequency_rad_s(model) -> float:
@@ -103,6 +107,15 @@ def coupling_interval_s(model, dt_s: float, contact_stiffness_N_m: float,
     return max(1, int(math.floor(h / dt_s * (1 + 1e-12)))) * dt_s
 
 
+def _one_blas_thread():
+    """A context with BLAS on one thread (threadpoolctl; nothing without it)."""
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # pragma: no cover - a declared dependency
+        return contextlib.nullcontext()
+    return threadpool_limits(limits=1, user_api="blas")
+
+
 def _transition(A: np.ndarray, B: np.ndarray, tau: float):
     """(e^{Aτ}, Γ₀ = ∫₀^τ e^{A(τ−s)} B ds, Γ₁ = ∫₀^τ e^{A(τ−s)} B s/τ ds) from one
     exponential of [[A, B, 0], [0, 0, I/τ], [0, 0, 0]] τ (Van Loan 1978)."""
@@ -115,33 +128,6 @@ def _transition(A: np.ndarray, B: np.ndarray, tau: float):
     big[n:n + m, n + m:] = np.eye(m) / tau
     E = expm(big * tau)
     return E[:n, :n], E[:n, n:n + m], E[:n, n + m:]
-
-
-def _rodrigues(theta: np.ndarray) -> np.ndarray:
-    """Rotation matrices (n, 3, 3) of rotation vectors θ (n, 3) [rad] (Rodrigues)."""
-    ang = np.linalg.norm(theta, axis=1)
-    u = theta / np.where(ang > 0, ang, 1.0)[:, None]
-    k = np.zeros((theta.shape[0], 3, 3))
-    k[:, 0, 1], k[:, 0, 2], k[:, 1, 2] = -u[:, 2], u[:, 1], -u[:, 0]
-    k[:, 1, 0], k[:, 2, 0], k[:, 2, 1] = u[:, 2], -u[:, 1], u[:, 0]
-    s, c = np.sin(ang)[:, None, None], np.cos(ang)[:, None, None]
-    return np.eye(3)[None] + s * k + (1 - c) * (k @ k)
-
-
-def _rotation(theta) -> list[float]:
-    """The rotation matrix (row major, 9 floats) of one rotation vector θ (3 floats)
-    [rad]: :func:`_rodrigues` of one row, the same operations in the same order (the
-    same numbers to the last bit) without the cost of arrays of one row."""
-    a, b, c = theta
-    ang = math.sqrt((a * a + b * b) + c * c)
-    div = ang if ang > 0 else 1.0
-    u0, u1, u2 = a / div, b / div, c / div
-    k = [0.0, -u2, u1, u2, 0.0, -u0, -u1, u0, 0.0]
-    k2 = np.array(k).reshape(3, 3)
-    kk = (k2 @ k2).ravel().tolist()  # BLAS as in _rodrigues' k @ k
-    s, omc = float(np.sin(ang)), 1 - float(np.cos(ang))  # numpy's sin and cos as there
-    eye = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)
-    return [(eye[i] + s * k[i]) + omc * kk[i] for i in range(9)]
 
 
 class TruckBody(CoupledMotion):
@@ -181,6 +167,7 @@ class TruckBody(CoupledMotion):
         self._Q = np.zeros(6)  # the wrench (F [N], tau [N m]) at the interval's start
         self._ref = np.zeros(3)
         self._mats = None
+        self._rows = None  # pose rows of the current interval's steps 0..n (cached)
         self._rec_t: list[float] = []
         self._rec_y: list[np.ndarray] = []
 
@@ -188,7 +175,9 @@ class TruckBody(CoupledMotion):
     def start(self, t_s, reference_point_m, dt_s) -> None:
         self._ref = np.asarray(reference_point_m, float).reshape(3)
         if self.coupling_dt_s is None:
-            h = coupling_interval_s(self.model, dt_s, self.contact_stiffness_N_m, self._ref)
+            with _one_blas_thread():  # (see _matrices)
+                h = coupling_interval_s(self.model, dt_s, self.contact_stiffness_N_m,
+                                        self._ref)
         else:
             h = self.coupling_dt_s
         self._n = max(1, int(math.floor(h / dt_s * (1 + 1e-12))))
@@ -199,9 +188,20 @@ class TruckBody(CoupledMotion):
         # bound again (a new system for the next pass): the state carries over, the
         # time is the new system's
         self._t = float(t_s)
-        self._mats = self._matrices()
+        self._rows = None
+        key = (self._ref.tobytes(), self._dt, self._n)
+        if self._mats is None or self._mats["key"] != key:  # (the same for every pass)
+            self._mats = self._matrices()
 
     def _matrices(self) -> dict:
+        """The scheme's matrices for the bound reference point, step and interval, with
+        BLAS on one thread: the exponentials of ~100 x 100 matrices took 30 times longer
+        on the two threads of the 2-vCPU machine of BENCHMARKS.md (0.23 s against 8 ms),
+        and their last bits then do not depend on the machine's BLAS thread count."""
+        with _one_blas_thread():
+            return self._matrices_now()
+
+    def _matrices_now(self) -> dict:
         from hislo.vibration.solve import state_space
 
         m = self.model
@@ -215,16 +215,27 @@ class TruckBody(CoupledMotion):
         n = m.n_dof
         Cp = np.zeros((12, 2 * n))  # displacement of P, rotation, their rates
         Cp[0:3, :n], Cp[3:6, :n], Cp[6:9, n:], Cp[9:12, n:] = TP, Sr, TP, Sr
-        phi1, gam1_zoh, _ = _transition(ss.A, ss.B, self._dt)
+        phi1, gam1_zoh, gam1_foh = _transition(ss.A, ss.B, self._dt)
         Phi, Gam = np.eye(2 * n), np.zeros_like(ss.B)
         path_x, path_q = [Cp], [np.zeros((12, 6))]
         for _k in range(self._n):  # e^{A k dt} and its ZOH integral, step by step
             Phi, Gam = phi1 @ Phi, phi1 @ Gam + gam1_zoh
             path_x.append(Cp @ Phi)
             path_q.append(Cp @ Gam)
-        Phi, Gam, Gam1 = _transition(ss.A, ss.B, self._n * self._dt)
-        return {"Phi": Phi, "Gam0": Gam - Gam1, "Gam1": Gam1, "path_x": np.array(path_x),
-                "path_q": np.array(path_q), "C_acc": ss.C_acc, "D_acc": ss.D_acc}
+        Phi, Gam, Gam1 = (phi1, gam1_zoh, gam1_foh) if self._n == 1 else \
+            _transition(ss.A, ss.B, self._n * self._dt)
+        mats = {"Phi": Phi, "Gam0": Gam - Gam1, "Gam1": Gam1, "path_x": np.array(path_x),
+                "path_q": np.array(path_q), "C_acc": ss.C_acc, "D_acc": ss.D_acc,
+                "key": (self._ref.tobytes(), self._dt, self._n)}
+        # the same, transposed and stacked for the compiled loops (poses, update)
+        from hislo.vibration import coupled_kernels as ck
+
+        mats.update(path_rows=ck.path_rows, advance=ck.advance)
+        mats["GT"] = np.ascontiguousarray(np.hstack([Phi, mats["Gam0"], Gam1]).T)
+        mats["CT"] = np.ascontiguousarray(np.hstack([ss.C_acc, ss.D_acc]).T)
+        mats["PT"] = np.ascontiguousarray(
+            np.concatenate([mats["path_x"], mats["path_q"]], axis=2).transpose(0, 2, 1))
+        return mats
 
     def coupling_steps(self, dt_s: float) -> int:
         return self._n
@@ -251,28 +262,14 @@ class TruckBody(CoupledMotion):
     # ---------------------------------------------------------------- stepping
     def poses(self, t) -> np.ndarray:
         t = np.atleast_1d(np.asarray(t, float))
+        rows = self._rows
+        if rows is None:  # the path of the interval from the current state
+            rows = self._rows = np.empty((self._n + 1, L.N_POSE))
+            self._mats["path_rows"](self._mats["PT"], self._x, self._Q, self._ref, rows)
         if t.size == 1:  # the coupled run's call: one time
-            k = round((float(t[0]) - self._t) / self._dt)
-            return self._pose_row(min(max(k, 0), self._n))
-        k = np.clip(np.rint((t - self._t) / self._dt).astype(int), 0, self._n)
-        mats = self._mats
-        y = mats["path_x"][k] @ self._x + mats["path_q"][k] @ self._Q  # (len(t), 12)
-        d, th, vd, om = y[:, 0:3], y[:, 3:6], y[:, 6:9], y[:, 9:12]
-        R = _rodrigues(th)
-        c = self._ref[None] + d
-        T = c - np.einsum("nij,j->ni", R, self._ref)
-        return pose_rows(R, T, om, c, vd)
-
-    def _pose_row(self, k: int) -> np.ndarray:
-        """The pose row (1, 21) at step ``k`` of the interval: :meth:`poses` of one time,
-        the same numbers computed on scalars."""
-        mats = self._mats
-        y = (mats["path_x"][k] @ self._x + mats["path_q"][k] @ self._Q).tolist()
-        R = _rotation(y[3:6])
-        c = [r + d for r, d in zip(self._ref.tolist(), y[0:3])]
-        Rp = np.einsum("ij,j->i", np.array(R).reshape(3, 3), self._ref).tolist()
-        T = [ci - ri for ci, ri in zip(c, Rp)]
-        return np.array([R + T + y[9:12] + c + y[6:9]])  # the order of _POSE_ORDER
+            k = min(max(round((float(t[0]) - self._t) / self._dt), 0), self._n)
+            return rows[k:k + 1].copy()
+        return rows[np.clip(np.rint((t - self._t) / self._dt).astype(int), 0, self._n)]
 
     def update(self, t_s, force_N, torque_N_m) -> None:
         mats = self._mats
@@ -280,13 +277,17 @@ class TruckBody(CoupledMotion):
         if steps not in (0, self._n):
             raise InputError("TruckBody.update", f"after {steps} DEM steps",
                              f"the coupling interval of {self._n} steps")
-        Q = np.concatenate([np.asarray(force_N, float), np.asarray(torque_N_m, float)])
-        if steps > 0:
-            self._x = mats["Phi"] @ self._x + mats["Gam0"] @ self._Q + mats["Gam1"] @ Q
-        self._t = float(t_s)
-        self._Q = Q
+        Q = np.concatenate((force_N, torque_N_m), dtype=float)
+        if Q.shape != (6,):
+            raise InputError("TruckBody.update(force_N, torque_N_m)", Q.shape,
+                             "3 force components [N] and 3 torque components [N m]")
+        x, y = np.empty_like(self._x), np.empty(mats["CT"].shape[1])
+        rows = np.empty((self._n + 1, L.N_POSE))
+        mats["advance"](mats["GT"], mats["CT"], mats["PT"], self._ref, self._x, self._Q, Q,
+                        steps, x, y, rows)
+        self._x, self._t, self._Q, self._rows = x, float(t_s), Q, rows
         self._rec_t.append(self._t)
-        self._rec_y.append(mats["C_acc"] @ self._x + mats["D_acc"] @ self._Q)
+        self._rec_y.append(y)
 
     # ---------------------------------------------------------------- results
     def displacement(self) -> dict[str, np.ndarray]:
@@ -315,10 +316,11 @@ class TruckBody(CoupledMotion):
         self._t = float(v[0])
         self._x = v[1:1 + 2 * n].copy()
         self._Q = v[1 + 2 * n:7 + 2 * n].copy()
+        self._rows = None
 
     def __getstate__(self):
         st = self.__dict__.copy()
-        st["_mats"] = None  # rebuilt by start()
+        st["_mats"] = st["_rows"] = None  # rebuilt by start() / poses()
         if self._rec_y:  # one array, not one pickled array per coupling step
             st["_rec_y"] = np.array(self._rec_y, float)
         return st
@@ -327,6 +329,7 @@ class TruckBody(CoupledMotion):
         if isinstance(st.get("_rec_y"), np.ndarray):
             st = {**st, "_rec_y": list(st["_rec_y"])}
         self.__dict__.update(st)
+        self._rows = None
         if self._n:
             self._mats = self._matrices()
 
