@@ -42,7 +42,12 @@ def test_two_way_dumping_of_the_small_scenario(tmp_path):
     res = run_dumping(sc, st, tmp_path, coupled_body=body)
     assert res.history.meta["coupling"] == "two-way"
     resp = res.response
-    assert resp is not None and np.array_equal(resp.time_s, res.history.time_s)
+    # on a uniform grid of the record interval over the history's span (the history's own
+    # grid is sparse over the swing, where the carried truck recorded its response)
+    assert resp is not None
+    assert resp.time_s[0] == res.history.time_s[0]
+    assert resp.time_s[-1] == pytest.approx(res.history.time_s[-1], abs=st.record_interval_s)
+    assert np.diff(resp.time_s) == pytest.approx(st.record_interval_s, rel=1e-6)
     assert np.linalg.norm(resp.rms_m_s2("seat")) > 0.05  # the landing reaches the seat
     first = res.figures[0].first_contact_s
     before = resp.time_s < first - 0.05
