@@ -46,7 +46,9 @@ class PassFigures:
     door opened, the total smoothed by a centred moving mean of ``peak_window_s``
     (:func:`smoothed_loads_N`); ``peak_dynamic_raw_N`` / ``raw_peak_total_N`` the same
     without smoothing, at the engine's output resolution (``record_interval_s`` means);
-    ``static_after_N`` the load once the pass has settled (mean of its last 0.2 s).
+    ``static_after_N`` the load once the pass has settled (mean of its last 0.2 s; on a
+    body that swings, two-way, less the rock's inertia m a_z: its weight,
+    :func:`body_inertia_N`).
     """
 
     index: int
@@ -109,6 +111,19 @@ def smoothed_loads_N(time_s: np.ndarray, total_N: np.ndarray, static_N: np.ndarr
 def _static_series(rec: PassRecord, t: np.ndarray) -> np.ndarray:
     s = rec.scan
     return GRAVITY_M_S2 * np.interp(t, s["time_s"], s["arrived_kg"])
+
+
+def body_inertia_N(rec: PassRecord, t: np.ndarray) -> np.ndarray:
+    """m(t) a_z(t): the inertia of the arrived rock on a body that swings (two-way: the
+    body on the truck's suspension), from the body's recorded heave (``meta
+    ["body_offset_z_m"]``, second differences on the record's grid); zeros for a fixed
+    body [N]. The rock at rest on the swinging body loads it with m (g + a_z): its weight
+    is the load less this."""
+    z = rec.meta.get("body_offset_z_m")
+    if z is None or len(z) != len(t) or len(t) < 3:
+        return np.zeros(len(t))
+    a = np.gradient(np.gradient(np.asarray(z, float), t, edge_order=2), t, edge_order=2)
+    return _static_series(rec, t) / GRAVITY_M_S2 * a
 
 
 def open_tip_z_m(scenario, geometry_scale: float = 1.0) -> float:
@@ -178,7 +193,8 @@ def pass_figures(rec: PassRecord, scenario, settings: DumpSettings,
     in_body = rec.scan["arrived_kg"][-1]
     return PassFigures(rec.index, rec.door_open_s, first, float(t[i]), float(dyn_s[i]),
                        float(total_s[j]), float(np.max(np.where(win, total, -np.inf))),
-                       rec.done_s, rec.settled_s, float(np.mean(total[tail])),
+                       rec.done_s, rec.settled_s,
+                       float(np.mean((total - body_inertia_N(rec, t))[tail])),
                        GRAVITY_M_S2 * in_body, float(np.max(mf_dyn)),
                        float(np.max(moving_average(mf_dyn + mf_static, 1))),
                        float(rec.masses_kg[rec.is_new].sum()),

@@ -47,6 +47,12 @@ from hislo.errors import SimulationError
 from hislo.units import GRAVITY_M_S2
 
 BODY = "truck"
+BED_INERTIA_SPREAD = 0.25
+"""How far the inertial load of a granular bed on a swinging body (two-way) may stand
+from that of the same mass moving rigidly with the body, m a_z, for the pass to count as
+settled: a fraction of m |a_z| added to the ``settled_force_tolerance`` band. The bed is
+not rigid; at 7.33 m (full size, seed 1) its inertial load ran 5 % (pass 1) and 18 %
+(pass 2) above m a_z while the rock was at rest on the body (docs/cosimulation.md)."""
 PARTS = ("floor", "front", "sides", "tail")
 
 
@@ -287,6 +293,8 @@ class PassRecord:
         arrays["bed_history_note"] = np.array(str(self.meta.get("bed_history_note", "")))
         arrays["lift_t_s"] = np.asarray(self.meta.get("lift_t_s", [0.0, 1.0]), float)
         arrays["lift_m"] = np.asarray(self.meta.get("lift_m", [0.0, 0.0]), float)
+        if "body_offset_z_m" in self.meta:
+            arrays["body_offset_z_m"] = np.asarray(self.meta["body_offset_z_m"], float)
         buf = io.BytesIO()
         np.savez(buf, **arrays)
         write_bytes_atomic(path, buf.getvalue())
@@ -310,7 +318,9 @@ class PassRecord:
                    meta={"bed_history_kept": bool(s[10]) if s.size > 10 else False,
                          "bed_history_note": str(d.get("bed_history_note", "")),
                          "lift_t_s": d.get("lift_t_s", np.array([0.0, 1.0])),
-                         "lift_m": d.get("lift_m", np.zeros(2))})
+                         "lift_m": d.get("lift_m", np.zeros(2)),
+                         **({"body_offset_z_m": d["body_offset_z_m"]}
+                            if "body_offset_z_m" in d else {})})
 
 
 ProgressHook = Callable[[dict], None]
@@ -651,15 +661,18 @@ class _PassMonitor:
                       row: ScanRow) -> None:
         """Settled: dipper empty, most spheres slow (relative to the body: ``rel`` is
         :meth:`_relative`), the body carrying the arrived rock's weight (and, two-way,
-        its inertia), all but the spilled rock arrived, for ``settled_hold_s``."""
+        its inertia m a_z, within the band widened by :data:`BED_INERTIA_SPREAD` of it),
+        all but the spilled rock arrived, for ``settled_hold_s``."""
         settings, state = self.settings, self.state
         v, a_z = rel
         kept_p = p[:, 2] > -0.2  # spheres spilled onto the ground do not hold up "settled"
         slow = np.linalg.norm(v[kept_p], axis=1) < settings.settled_speed_m_s
         calm = np.count_nonzero(slow) >= settings.settled_fraction * np.count_nonzero(kept_p)
         w_body = GRAVITY_M_S2 * row.arrived_kg
-        load = (GRAVITY_M_S2 + a_z) * row.arrived_kg
-        near = abs(fz - load) <= settings.settled_force_tolerance * max(w_body, 1.0)
+        inertia = a_z * row.arrived_kg
+        band = settings.settled_force_tolerance * max(w_body, 1.0) + \
+            BED_INERTIA_SPREAD * abs(inertia)
+        near = abs(fz - w_body - inertia) <= band
         ok = state["done"] is not None and calm and near and \
             row.arrived_kg > 0.98 * (self.masses.sum() - row.spilled_kg)
         if ok:
@@ -782,6 +795,9 @@ def _collect(sim, scanner: Scanner, index, t_offset, door_open, state, masses, i
     final = {"positions_m": np.asarray(sim.positions_m), "velocities_m_s": np.asarray(sim.velocities_m_s),
              "angular_velocities_rad_s": np.asarray(sim.angular_velocities_rad_s),
              "radii_m": np.asarray(sim.radii_m)}
+    meta = {}
+    if settings.coupling == "two-way":  # the swinging body's heave, for the static load
+        meta["body_offset_z_m"] = _block_mean(np.asarray(rec.offset_m)[mine, 2], k)
     relax = 0.0
     sel = ((t - t_offset) < door_open) & ((t - t_offset) > 0.01)
     if sel.sum() > 20 and index > 1:  # largest departure from the load at the door opening
@@ -795,4 +811,4 @@ def _collect(sim, scanner: Scanner, index, t_offset, door_open, state, masses, i
                       masses_kg=masses, is_new=is_new, final_state=final,
                       settled_s=state["settled"], done_s=state["done"],
                       end_s=float(sim.time_s) - t_sim0 + t_offset, steps=int(sim.step) - step0,
-                      wall_s=wall, dt_s=dt, bed_relaxation_N=relax)
+                      wall_s=wall, dt_s=dt, bed_relaxation_N=relax, meta=meta)

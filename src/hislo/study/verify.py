@@ -46,6 +46,7 @@ ensemble_summary.csv, seed_<n>/), ``verification.csv`` (one row a plan) and the
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import replace
 from pathlib import Path
 
@@ -134,8 +135,9 @@ def gain_verdict(interval: dict) -> str:
 
 
 def member_peaks_kN(members: dict) -> list[float]:
-    """Per member the largest of its passes' dynamic peaks [kN]."""
-    cols = [k for k in members if k.startswith("pass") and k.endswith("_" + PEAK)]
+    """Per member the largest of its passes' dynamic peaks ``pass<k>_peak_dynamic_force_kN``
+    [kN] (the DEM's: not the ``pass<k>_momentum_flux_peak_dynamic_force_kN`` check)."""
+    cols = [k for k in members if re.fullmatch(r"pass\d+_" + PEAK, k)]
     if not cols:
         return [math.nan] * len(members.get("seed", []))
     return [float(np.nanmax([members[c][i] for c in cols]))

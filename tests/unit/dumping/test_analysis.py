@@ -74,3 +74,31 @@ def test_momentum_flux_of_a_uniform_stream():
     dyn2, _ = momentum_flux_from_discharge(rec2, scen, DumpSettings(peak_window_s=0.05), 0.0)
     v2 = math.sqrt(8.0 ** 2 + 2 * GRAVITY_M_S2 * (z_d - 1.0))
     assert np.trapezoid(dyn2, rec.time_s) == pytest.approx(10_000 * v2, rel=0.01)
+
+
+def test_the_static_load_on_a_swinging_body_is_the_rock_s_weight():
+    """Two-way, the body may still swing on the truck's suspension when a pass ends: 20 t
+    at rest on a body heaving 10 mm at 1.15 Hz load it with m (g + a_z). body_inertia_N
+    recovers m a_z from the recorded heave (second differences at 1 ms: (ωh)²/12 = 4e-6
+    inside the record) and the static figure, the mean of the last 0.2 s less it, is the
+    weight to 1e-4 (the mean of the load alone is off by the mean of m a_z over those
+    0.2 s: 0.5 % here, up to 5 % at another phase)."""
+    from hislo.dumping.analysis import body_inertia_N, pass_figures
+
+    m, amp, w = 20_000.0, 0.01, 2 * math.pi * 1.15
+    rec = _record([1.0], [1.0], 1.0, 0.0)
+    t = rec.time_s
+    z = amp * np.sin(w * t)
+    a = -amp * w * w * np.sin(w * t)
+    rec.scan["arrived_kg"][:] = m
+    rec.scan["in_dipper_kg"] = np.zeros(len(rec.scan["time_s"]))
+    rec.force_N["body"][:, 2] = -m * (GRAVITY_M_S2 + a)  # the load ON the body: down
+    assert np.all(body_inertia_N(rec, t) == 0.0)  # a fixed body (no heave recorded)
+    rec.meta["body_offset_z_m"] = z
+    inside = slice(2, -2)
+    np.testing.assert_allclose(body_inertia_N(rec, t)[inside], m * a[inside],
+                               atol=1e-4 * m * amp * w * w)
+    figs = pass_figures(rec, default_scenario(), DumpSettings(), 0.0)
+    assert figs.static_after_N == pytest.approx(m * GRAVITY_M_S2, rel=1e-4)
+    tail = t >= t[-1] - 0.2
+    assert abs(np.mean(-rec.force_N["body"][tail, 2]) / (m * GRAVITY_M_S2) - 1) > 0.003

@@ -57,6 +57,18 @@ def _plan(role, h, values, peaks, search):
             **plan_stats(members, "vdv8_m_s1_75")}
 
 
+def test_the_peak_load_is_the_dem_s_not_the_momentum_flux_check():
+    """A member's peak load is the largest of its passes' DEM dynamic peaks: the
+    momentum-flux check of the same pass (pass<k>_momentum_flux_peak_dynamic_force_kN,
+    larger here) ends with the same name and was once taken for it."""
+    from hislo.study.verify import member_peaks_kN
+
+    members = {"seed": [1, 2], "pass1_peak_dynamic_force_kN": [1166.0, 1207.0],
+               "pass2_peak_dynamic_force_kN": [991.0, 1300.0],
+               "pass1_momentum_flux_peak_dynamic_force_kN": [1226.0, 1373.0]}
+    assert member_peaks_kN(members) == [1166.0, 1300.0]
+
+
 def test_block_from_synthetic_members():
     res = SimpleNamespace(column="vdv8_m_s1_75", objective="vdv8",
                           settings={"impact_model": "momentum-flux"})
