@@ -256,13 +256,13 @@ def _coupled_segment(sim, rec: PassRecord) -> tuple[np.ndarray, Response]:
 
 
 def resting_on_body(sim, geo: DumpGeometry) -> np.ndarray:
-    """Indices of the spheres resting on the body: above the ground (not spilled),
-    inside the body's plan, below the open door's tip (not held in the dipper)."""
-    p = np.asarray(sim.positions_m)
-    lo, hi = geo.body_lo_xy_m, geo.body_hi_xy_m
-    on = (p[:, 2] > -0.2) & (p[:, 2] < geo.open_tip_z_m) & (p[:, 0] > lo[0]) & \
-        (p[:, 0] < hi[0]) & (p[:, 1] > lo[1]) & (p[:, 1] < hi[1])
-    return np.flatnonzero(on)
+    """Indices of the spheres resting on the body at the end of a pass: above the
+    ground (not spilled: the floor is at z = 0, the ground metres below) and below the
+    open door's tip (not held in the dipper), wherever they lie on the body mesh, its
+    inside or its rims, tail and canopy (a sphere on the tail's lip left behind while the
+    body moves would be overrun by its neighbours)."""
+    z = np.asarray(sim.positions_m)[:, 2]
+    return np.flatnonzero((z > -0.2) & (z < geo.open_tip_z_m))
 
 
 def _carry_to_next_pass(sim, geo: DumpGeometry, rec: PassRecord, segments: list,
