@@ -83,7 +83,7 @@ def run_once(coupling: str, passes: int, threads: int | None, mass_scale: float 
 
 
 def run_full(coupling: str, height_m: float, threads: int | None, fill_cache: Path,
-             seed: int = 1) -> dict:
+             seed: int = 1, coupling_dt_s: float | None = None) -> dict:
     """The full-size case (issue 17's speed target): the thesis's case at H_t =
     ``height_m`` (the default scenario, both passes, calibrated door, full size, the
     DumpSettings defaults), one-way or two-way on the same settled fill."""
@@ -93,7 +93,7 @@ def run_full(coupling: str, height_m: float, threads: int | None, fill_cache: Pa
 
     sc = _thesis_scenario(height_m)
     st = DumpSettings(coupling=coupling, n_threads=threads, seed=seed, write_vtk=False,
-                      write_pngs=False)
+                      write_pngs=False, coupling_dt_s=coupling_dt_s)
     body = None
     if coupling == "two-way":
         from hislo.vibration.coupled import truck_body_for
@@ -156,25 +156,34 @@ def main(argv=None) -> int:
                     help="the thesis's full-size case at --height-m, both passes (issue 17's "
                          "target), instead of the small scenario")
     ap.add_argument("--height-m", type=float, default=7.33, help="H_t of --full-size [m]")
+    ap.add_argument("--coupling-dt-s", type=float, default=None,
+                    help="coupling interval of --full-size's two-way run [s] (default: the "
+                         "stability rule), rounded down to whole DEM steps")
+    ap.add_argument("--fill-cache", type=Path, default=None,
+                    help="folder of settled fills kept between invocations (default: a "
+                         "temporary one per seed)")
+    ap.add_argument("--modes", default="one-way,two-way",
+                    help="which runs, in order (one-way, two-way)")
     ap.add_argument("--figure", type=Path, default=None, help="PNG to write")
     ap.add_argument("--machine", default="shared 2-vCPU AMD EPYC", help="machine, in words")
     args = ap.parse_args(argv)
     rows = []
     for seed in range(1, args.seeds + 1):
-        with tempfile.TemporaryDirectory() as cache:  # one settled fill per seed
+        with tempfile.TemporaryDirectory() as tmp_cache:  # one settled fill per seed
+            cache = args.fill_cache or tmp_cache
             for _ in range(args.rounds):
-                for mode in ("one-way", "two-way"):
+                for mode in args.modes.split(","):
                     if args.full_size:
                         rows.append(run_full(mode, args.height_m, args.threads, Path(cache),
-                                             seed))
+                                             seed, args.coupling_dt_s))
                     else:
                         rows.append(run_once(mode, args.passes, args.threads,
                                              args.mass_scale, args.pass_max_s, Path(cache),
                                              seed))
                     print(json.dumps({k: v for k, v in rows[-1].items() if k != "_response"}),
                           file=sys.stderr, flush=True)
-    one = np.mean([r["pass_wall_s"] for r in rows if r["coupling"] == "one-way"])
-    two = np.mean([r["pass_wall_s"] for r in rows if r["coupling"] == "two-way"])
+    one = np.mean([r["pass_wall_s"] for r in rows if r["coupling"] == "one-way"] or [np.nan])
+    two = np.mean([r["pass_wall_s"] for r in rows if r["coupling"] == "two-way"] or [np.nan])
     if args.figure is not None:
         figure(args.figure, rows, args.machine)
     print(json.dumps({"machine": args.machine, "passes": args.passes, "rounds": args.rounds,
