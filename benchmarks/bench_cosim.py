@@ -40,19 +40,13 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "tests" / "helpers"))
 
 
-def run_once(coupling: str, passes: int, threads: int | None, mass_scale: float = 0.13,
-             pass_max_s: float = 5.0, fill_cache: Path | None = None, seed: int = 1) -> dict:
-    """One dumping run of the small scenario; wall times (whole run, and the passes
-    alone: ``pass_wall_s``, what the coupling changes) and (two-way) the response."""
-    from small_dumping import mini_scenario, mini_settings
-
+def _timed_run(sc, st, fill_cache):
+    """One dumping run of ``sc`` with DumpSettings ``st`` (two-way: the scenario's truck as
+    the coupled body) in a temporary folder: (DumpResult, wall time [s])."""
     from hislo.dumping.runner import run_dumping
 
-    sc = mini_scenario().with_updates({"plan.passes": passes})
-    st = mini_settings(coupling=coupling, n_threads=threads, write_vtk=False,
-                       mass_scale=mass_scale, pass_max_s=pass_max_s, seed=seed)
     body = None
-    if coupling == "two-way":
+    if st.coupling == "two-way":
         from hislo.vibration.coupled import truck_body_for
 
         body = truck_body_for(sc, st)
@@ -60,7 +54,19 @@ def run_once(coupling: str, passes: int, threads: int | None, mass_scale: float 
         t0 = time.perf_counter()
         res = run_dumping(sc, st, tmp, coupled_body=body, write_files=False,
                           fill_cache_dir=fill_cache)
-        wall = time.perf_counter() - t0
+        return res, time.perf_counter() - t0
+
+
+def run_once(coupling: str, passes: int, threads: int | None, mass_scale: float = 0.13,
+             pass_max_s: float = 5.0, fill_cache: Path | None = None, seed: int = 1) -> dict:
+    """One dumping run of the small scenario; wall times (whole run, and the passes
+    alone: ``pass_wall_s``, what the coupling changes) and (two-way) the response."""
+    from small_dumping import mini_scenario, mini_settings
+
+    sc = mini_scenario().with_updates({"plan.passes": passes})
+    st = mini_settings(coupling=coupling, n_threads=threads, write_vtk=False,
+                       mass_scale=mass_scale, pass_max_s=pass_max_s, seed=seed)
+    res, wall = _timed_run(sc, st, fill_cache)
     out = {"coupling": coupling, "wall_s": wall,
            "pass_wall_s": float(sum(r.wall_s for r in res.records)),
            "steps": int(sum(r.steps for r in res.records)),
@@ -88,22 +94,12 @@ def run_full(coupling: str, height_m: float, threads: int | None, fill_cache: Pa
     ``height_m`` (the default scenario, both passes, calibrated door, full size, the
     DumpSettings defaults), one-way or two-way on the same settled fill."""
     from hislo.dumping.reproduce import _thesis_scenario
-    from hislo.dumping.runner import run_dumping
     from hislo.dumping.settings import DumpSettings
 
     sc = _thesis_scenario(height_m)
     st = DumpSettings(coupling=coupling, n_threads=threads, seed=seed, write_vtk=False,
                       write_pngs=False, coupling_dt_s=coupling_dt_s)
-    body = None
-    if coupling == "two-way":
-        from hislo.vibration.coupled import truck_body_for
-
-        body = truck_body_for(sc, st)
-    with tempfile.TemporaryDirectory() as tmp:
-        t0 = time.perf_counter()
-        res = run_dumping(sc, st, tmp, coupled_body=body, write_files=False,
-                          fill_cache_dir=fill_cache)
-        wall = time.perf_counter() - t0
+    res, wall = _timed_run(sc, st, fill_cache)
     out = {"coupling": coupling, "height_m": height_m, "seed": seed, "wall_s": wall,
            "pass_wall_s": float(sum(r.wall_s for r in res.records)),
            "pass_steps": [int(r.steps) for r in res.records],
