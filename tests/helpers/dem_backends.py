@@ -16,7 +16,7 @@ import pytest
 
 HAS_WARP = find_spec("warp") is not None
 _SKIP = pytest.mark.skipif(not HAS_WARP,
-                           reason="warp-lang is not installed (pip install "hislo[gpu]")")
+                           reason="warp-lang is not installed (pip install 'hislo[gpu]')")
 
 BACKENDS = ["numba", pytest.param("warp", marks=_SKIP, id="warp")]
 warp_slow = ["numba", pytest.param("warp", marks=[_SKIP, pytest.mark.slow], id="warp")]
