@@ -9,13 +9,16 @@ two compilers (LLVM through numba, clang through Warp) and between x86 CPUs. The
 single-sphere drop asserts the delivered restitution within 0.5 % of the numba backend's
 and of the asked e (the tolerance of tests/validation/test_dem_restitution.py).
 
-Skipped where ``warp-lang`` is not installed (the optional extra ``hislo[gpu]``). The
-first run compiles the Warp kernels (~25 s on 2 busy cores; cached in ~/.cache/warp).
+Skipped where ``warp-lang`` is not installed (the optional extra ``hislo[gpu]``).
+``HISLO_TEST_WARP_DEVICE=cuda`` runs the warp cases on a GPU (then with the device
+rebuild, the default there; benchmarks/gpu_check.sh). The first run compiles the Warp
+kernels (~25 s on 2 busy cores; cached in ~/.cache/warp).
 """
 
 from __future__ import annotations
 
 import math
+import os
 from importlib.util import find_spec
 from pathlib import Path
 
@@ -35,13 +38,21 @@ needs_warp = pytest.mark.skipif(find_spec("warp") is None,
 #: in 400 steps and the floor force was zero)
 BED = Path(__file__).resolve().parents[1] / "data" / "slump_bed_lowest500.csv"
 GAMMA_N = 828.5867446767172  # the slump case's gamma_n [1/s] (benchmarks/dem_slump.py)
+#: the Warp device of the warp cases: "cpu", or HISLO_TEST_WARP_DEVICE=cuda on a machine
+#: with an NVIDIA GPU (benchmarks/gpu_check.sh)
+DEVICE = os.environ.get("HISLO_TEST_WARP_DEVICE", "cpu")
+
+
+def _dev(backend: str) -> dict:
+    """The ``DemSettings`` device keyword of ``backend`` (warp: :data:`DEVICE`)."""
+    return {"device": DEVICE} if backend == "warp" else {}
 
 
 def _slump(backend: str, pos, rad) -> DemSystem:
     """The slump case's walls and contact law (benchmarks/dem_slump.py) for a bed."""
     sim = DemSystem(DemSettings(dt_s=5e-5, skin_m=0.03, record_every=100, n_threads=1,
                                 verbose=False, no_tension=False, backend=backend,
-                                device="cpu"))
+                                **_dev(backend)))
     sim.add_material(LinearMaterial("rock", density_kg_m3=2739.0, kn_N_m=5.0e7,
                                     kt_N_m=3.0e7, friction=0.65, gamma_n_per_s=GAMMA_N))
     sim.add_particles(pos, rad, material="rock")
@@ -88,7 +99,7 @@ def _drop(backend: str, e: float) -> float:
     m = rho * 4.0 / 3.0 * math.pi * r ** 3
     dt = math.pi * math.sqrt(m / kn) / 400.0  # 1/400 of the contact half-period
     sim = DemSystem(DemSettings(dt_s=dt, gravity_m_s2=(0, 0, 0), verbose=False,
-                                n_threads=1, backend=backend, steps_per_call=500,
+                                n_threads=1, backend=backend, steps_per_call=500, **_dev(backend),
                                 force_dt=True))
     sim.add_material(LinearMaterial("rock", rho, kn, 0.6 * kn, 0.5, restitution=e))
     sim.add_plane("floor", (0, 0, 0), (0, 0, 1), "rock")
@@ -116,7 +127,7 @@ def _hertz_drop(backend: str, e: float) -> float:
     e_star = E / (2.0 * (1.0 - nu ** 2))
     dt = 2.868 * (m ** 2 / (r * e_star ** 2 * 1.0)) ** 0.2 / 400.0  # 1/400 of the contact
     sim = DemSystem(DemSettings(dt_s=dt, gravity_m_s2=(0, 0, 0), verbose=False,
-                                n_threads=1, backend=backend, steps_per_call=500,
+                                n_threads=1, backend=backend, steps_per_call=500, **_dev(backend),
                                 contact_model="hertz_mindlin", force_dt=True))
     sim.add_material(HertzMindlinMaterial("rock", rho, E, nu, 0.5, restitution=e))
     sim.add_plane("floor", (0, 0, 0), (0, 0, 1), "rock")
@@ -143,7 +154,7 @@ def test_hertz_mindlin_and_rolling_bed_matches_numba():
     out = {}
     for backend in ("numba", "warp"):
         sim = DemSystem(DemSettings(dt_s=2e-5, skin_m=0.03, record_every=100, n_threads=1,
-                                    verbose=False, backend=backend, rolling=True,
+                                    verbose=False, backend=backend, rolling=True, **_dev(backend),
                                     contact_model="hertz_mindlin"))
         sim.add_material(HertzMindlinMaterial("rock", 2739.0, 1e9, 0.25, 0.65,
                                               restitution=0.4, rolling_friction=0.1))
@@ -247,7 +258,8 @@ def test_local_damping_matches_numba():
 def _guarded(backend: str, z: float, vz: float) -> str:
     from hislo.errors import SimulationError
 
-    sim = DemSystem(DemSettings(dt_s=1e-5, verbose=False, n_threads=1, backend=backend))
+    sim = DemSystem(DemSettings(dt_s=1e-5, verbose=False, n_threads=1, backend=backend,
+                                **_dev(backend)))
     sim.add_material(LinearMaterial("rock", 2700.0, 5e7, 3e7, 0.5, restitution=0.5))
     sim.add_plane("floor", (0, 0, 0), (0, 0, 1), "rock")
     sim.add_particles([[0.0, 0.0, 0.5], [0.0, 0.0, z]], [0.1, 0.1], "rock",
@@ -272,7 +284,8 @@ def _mesh_case(backend: str, pos, rad) -> DemSystem:
     from hislo.dem import Translation
 
     sim = DemSystem(DemSettings(dt_s=5e-5, skin_m=0.03, record_every=100, n_threads=1,
-                                verbose=False, no_tension=False, backend=backend))
+                                verbose=False, no_tension=False, backend=backend,
+                                **_dev(backend)))
     sim.add_material(LinearMaterial("rock", density_kg_m3=2739.0, kn_N_m=5.0e7,
                                     kt_N_m=3.0e7, friction=0.65, gamma_n_per_s=GAMMA_N))
     sim.add_particles(pos, rad, material="rock")

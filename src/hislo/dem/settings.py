@@ -6,6 +6,8 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from hislo.errors import InputError
+
 
 class DemSettings(BaseModel):
     """Numerical settings of a :class:`~hislo.dem.system.DemSystem`.
@@ -57,6 +59,10 @@ class DemSettings(BaseModel):
     device: Literal["cpu", "cuda"] = Field(
         "cpu", description="where the backend runs: 'cpu', or 'cuda' (an NVIDIA GPU; "
                            "backend='warp' only)")
+    precision: Literal["float64", "float32"] = Field(
+        "float64", description="float type of the engine's kernels: 'float64', or "
+                               "'float32' (backend='warp' only: every float array on the "
+                               "device in float32; docs/dem.md, 'Warp backend')")
     verbose: bool = True
 
     @model_validator(mode="after")
@@ -64,4 +70,8 @@ class DemSettings(BaseModel):
         if self.device != "cpu" and self.backend != "warp":
             raise ValueError(f"DemSettings.device = {self.device!r} needs backend='warp' "
                              f"(backend {self.backend!r} runs on the CPU only)")
+        if self.precision != "float64" and self.backend != "warp":
+            raise InputError("DemSettings.precision", self.precision,
+                             f"'float64' with backend {self.backend!r}",
+                             hint="precision='float32' needs backend='warp'")
         return self

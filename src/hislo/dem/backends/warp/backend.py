@@ -2,12 +2,15 @@
 
 The per-step passes run as Warp kernels (:mod:`.kernels`) on ``DemSettings.device``
 ("cpu": Warp's CPU device, whose arrays alias the engine arrays with no copy; "cuda": the
-first GPU, device copies of the groups, copied back at the end of every ``run``). The
-neighbour-list rebuild (cell sort, half pair list, tangential-history carry-over, reverse
-index) is the shared host routine :func:`hislo.dem.backends.numba_cpu.neighbours.rebuild`
-on the engine arrays: the lists, the particle order and so the sums are those of the
-numba backend, and a checkpoint is backend-neutral. First slice: spheres, planes, linear
-contact; everything else raises :class:`~hislo.errors.InputError` (:func:`unsupported`).
+first GPU, device copies of the groups, copied back at the end of every ``run``), in the
+float type of ``DemSettings.precision`` (float32: device copies in float32 on either
+device; :mod:`.modules`). The neighbour-list rebuild (cell sort, half pair list,
+tangential-history carry-over, reverse index, triangle candidates) runs on the device
+(:class:`.rebuild.DeviceRebuild`, :attr:`WarpBackend.device_rebuild`) or is the shared
+host routine :func:`hislo.dem.backends.numba_cpu.neighbours.rebuild` on the engine arrays;
+both give the numba backend's lists, particle order and so its sums, and a checkpoint is
+backend-neutral. A feature the backend lacks raises :class:`~hislo.errors.InputError`
+(:func:`unsupported`).
 """
 
 from __future__ import annotations
@@ -52,7 +55,8 @@ def _warp(device: str):
     return wp, wp.get_device("cuda:0" if device == "cuda" else "cpu")
 
 
-_WP_TYPES = {np.dtype(np.float64): "float64", np.dtype(np.int64): "int64",
+_WP_TYPES = {np.dtype(np.float64): "float64", np.dtype(np.float32): "float32",
+             np.dtype(np.int64): "int64",
              np.dtype(np.int32): "int32", np.dtype(np.int8): "int8"}
 
 
@@ -62,6 +66,10 @@ class WarpBackend:
     name = "warp"
     #: keep separate device copies on the CPU device too, as on a GPU (tests the copies)
     copies_on_cpu = False
+    #: neighbour-list rebuild on the device (:class:`.rebuild.DeviceRebuild`): None = on
+    #: "cuda" only (on the CPU device the host routine is the faster: numba threads);
+    #: True forces it on the CPU device too (tests), False forces the host routine
+    device_rebuild: bool | None = None
 
     def __init__(self):
         self._alias = False
@@ -71,6 +79,9 @@ class WarpBackend:
         self._n = None
         self._host = {}
         self._views = {}
+        self.K = None
+        self.rebuilder = None
+        self.precision = "float64"
 
     # ------------------------------------------------------------------ interface
     def prepare(self, arrays, settings) -> None:
@@ -78,9 +89,18 @@ class WarpBackend:
         of the engine groups and the per-particle work space."""
         unsupported(arrays, settings)
         device = getattr(settings, "device", "cpu")  # settings pickled before the field
+        self.precision = getattr(settings, "precision", "float64")
         self.wp, self.dev = _warp(device)
         self.device = device
-        self._alias = device == "cpu" and not self.copies_on_cpu
+        self._alias = (device == "cpu" and not self.copies_on_cpu
+                       and self.precision == "float64")
+        from hislo.dem.backends.warp import modules
+
+        self.K, rebuild = modules.load(self.precision)
+        on_device = self.device_rebuild
+        if on_device is None:
+            on_device = device == "cuda"
+        self.rebuilder = rebuild.DeviceRebuild(self) if on_device else None
         self.n_chunks = settings.n_chunks
         self._rolling = bool(settings.rolling)
         arrays.validate()
@@ -99,8 +119,7 @@ class WarpBackend:
     def run(self, arrays, poses, n_steps: int, setup: bool, log) -> tuple[int, int]:
         """Advance ``n_steps`` velocity-Verlet steps (or only evaluate forces: ``setup``);
         tracker samples go to ``log``. Returns (status, steps done)."""
-        from hislo.dem.backends.warp import kernels as K
-
+        K = self.K
         every = int(arrays.params.ints[L.IP_RECORD_EVERY])
         nslot = arrays.trackers.load.shape[0]
         rec = allocate("records", {"records": n_steps // every + 2, "slots": nslot})
@@ -111,16 +130,16 @@ class WarpBackend:
         # new arrays into a group: then new views)
         if any(self._host.get(g) is not getattr(arrays, g) for g in self._host):
             self._upload(arrays)
-        self._to_device(arrays, ("particles", "wall_slots", "pairs", "meshes", "trackers",
-                                 "status"))
+        moved = ("particles", "wall_slots", "pairs", "candidates", "meshes", "trackers",
+                 "status")
+        self._to_device(arrays, moved)
         rv = self._records(rec)
         status = self._rebuild(arrays) if setup else self._loop(arrays, K, poses, n_steps, rv)
         if setup:
             self._forces(K, False, False, False)
             self._reduce(K)
             status = L.STATUS_ERROR if self._first_error(arrays) else status
-        self._to_host(arrays, ("particles", "wall_slots", "pairs", "meshes", "trackers",
-                               "status"))
+        self._to_host(arrays, moved)
         self._records_to_host(rec, rv)
         if status == L.STATUS_ERROR:
             self._first_error(arrays)
@@ -189,22 +208,30 @@ class WarpBackend:
         self.wp.launch(K.reduce_walls, dim=load.shape[0] * 6, device=self.dev,
                        inputs=[self.g["wk"], load])
 
-    # ------------------------------------------------------------------ rebuild (host)
+    # ------------------------------------------------------------------ rebuild
     def _rebuild(self, arrays) -> int:
+        """Rebuild the lists on the device or on the host. Returns ``STATUS_OK``."""
+        skin = float(arrays.params.floats[L.FP_SKIN])
+        if self.rebuilder is not None:
+            status = self.rebuilder(arrays, skin)
+        else:
+            status = self._host_rebuild(arrays, skin)
+        self._work["disp2"].zero_()
+        self._work["dmax"].zero_()
+        return status
+
+    def _host_rebuild(self, arrays, skin: float) -> int:
         """Host rebuild of the lists (shared with the numba backend); lists that are too
-        short are enlarged and the rebuild repeated. Returns ``STATUS_OK``."""
+        short are enlarged and the rebuild repeated."""
         from hislo.dem.backends.numba_cpu.neighbours import rebuild
 
         groups = ("particles", "wall_slots", "pairs", "candidates", "meshes", "status")
         self._to_host(arrays, groups)
-        skin = float(arrays.params.floats[L.FP_SKIN])
         while rebuild(arrays.particles, arrays.wall_slots, arrays.pairs, arrays.candidates,
                       arrays.meshes, skin) == L.STATUS_GROW:
             grow_to_requested(arrays, self._rolling)
         arrays.status.counters[L.IS_NREBUILD] += 1
         self._upload(arrays, groups, keep_work=True)
-        self._work["disp2"].zero_()
-        self._work["dmax"].zero_()
         return L.STATUS_OK
 
     # ------------------------------------------------------------------ errors, displacements
@@ -221,12 +248,20 @@ class WarpBackend:
 
     # ------------------------------------------------------------------ device copies
     def _array(self, a: np.ndarray):
-        """A Warp array of ``a``: an alias on the CPU device, a copy on a GPU."""
+        """A Warp array of ``a``: an alias on the CPU device, a copy on a GPU (float
+        arrays in the float type of the precision)."""
         wp = self.wp
-        dtype = getattr(wp, _WP_TYPES[a.dtype])
         if self._alias:
-            return wp.array(a, dtype=dtype, device=self.dev, copy=False)
-        return wp.array(a, dtype=dtype, device=self.dev)
+            return wp.array(a, dtype=getattr(wp, _WP_TYPES[a.dtype]), device=self.dev,
+                            copy=False)
+        a = self._device_dtype(a)
+        return wp.array(a, dtype=getattr(wp, _WP_TYPES[a.dtype]), device=self.dev)
+
+    def _device_dtype(self, a: np.ndarray) -> np.ndarray:
+        """``a`` as the device holds it: float64 arrays in float32 in that precision."""
+        if self.precision == "float32" and a.dtype == np.float64:
+            return np.ascontiguousarray(a, dtype=np.float32)
+        return a
 
     def _upload(self, arrays, groups=None, keep_work: bool = False) -> None:
         """Device views of the engine groups (all, or ``groups``) and the structs."""
@@ -264,8 +299,7 @@ class WarpBackend:
         self._work = {k: self._array(v) for k, v in self._work_np.items()}
 
     def _structs(self) -> None:
-        from hislo.dem.backends.warp import kernels as K
-
+        K = self.K
         v = self._views
         self.g = {"p": _fill(K.ParticleGroup, v["particles"]),
                   "pr": _fill(K.PairGroup, v["pairs"]),
@@ -303,7 +337,7 @@ class WarpBackend:
         for gname in groups:
             grp = getattr(arrays, gname)
             for k, dev in self._views[gname].items():
-                dev.assign(getattr(grp, k))
+                dev.assign(self._device_dtype(getattr(grp, k)))
 
     def _records(self, rec) -> dict:
         return {k: self._array(v) for k, v in rec._asdict().items()}

@@ -13,7 +13,10 @@ spring-dashpot with tangential history and Coulomb cap (Cundall & Strack 1979; t
 rolling resistance, as :func:`hislo.dem.backends._contact.contact_force` and
 ``rolling_torque``.
 
-Warp's float literals are float32: every constant below is a float64 ``wp.constant``.
+Warp's float literals are float32: every constant below is a ``wp.constant`` of the float
+type ``REAL`` of the module: float64 here; :func:`hislo.dem.backends.warp.modules.load`
+executes this file a second time as the module ``kernels_float32`` with ``REAL_NAME =
+"float32"`` (``DemSettings.precision = "float32"``: every float array in float32).
 """
 
 from __future__ import annotations
@@ -34,10 +37,14 @@ from hislo.dem.backends._contact import (
     P_ZETA,
 )
 
-ZERO = wp.constant(wp.float64(0.0))
-HALF = wp.constant(wp.float64(0.5))
-ONE = wp.constant(wp.float64(1.0))
-TWO = wp.constant(wp.float64(2.0))
+#: the float type of every float array and constant of the kernels
+REAL = getattr(wp, globals().get("REAL_NAME", "float64"))
+VEC3 = wp.vec3d if REAL is wp.float64 else wp.vec3f
+
+ZERO = wp.constant(REAL(0.0))
+HALF = wp.constant(REAL(0.5))
+ONE = wp.constant(REAL(1.0))
+TWO = wp.constant(REAL(2.0))
 
 IKN = wp.constant(P_KN)
 IKT = wp.constant(P_KT)
@@ -49,9 +56,9 @@ IMUR = wp.constant(P_MUR)
 IESTAR = wp.constant(P_ESTAR)
 IGSTAR = wp.constant(P_GSTAR)
 IBETA = wp.constant(P_BETA)
-TWO_THIRDS = wp.constant(wp.float64(2.0 / 3.0))
-EIGHT = wp.constant(wp.float64(8.0))
-W_SMALL = wp.constant(wp.float64(1e-12))
+TWO_THIRDS = wp.constant(REAL(2.0 / 3.0))
+EIGHT = wp.constant(REAL(8.0))
+W_SMALL = wp.constant(REAL(1e-12))
 IP_MODEL = wp.constant(L.IP_MODEL)
 IP_ROLLING = wp.constant(L.IP_ROLLING)
 
@@ -72,7 +79,7 @@ POSE_OMEGA = wp.constant(L.POSE_OMEGA)
 POSE_C = wp.constant(L.POSE_C)
 POSE_VC = wp.constant(L.POSE_VC)
 N_POSE = wp.constant(L.N_POSE)
-DEDUP_EPS = wp.constant(wp.float64(1e-7))
+DEDUP_EPS = wp.constant(REAL(1e-7))
 IP_RECORD_EVERY = wp.constant(L.IP_RECORD_EVERY)
 IS_STEP = wp.constant(L.IS_STEP)
 IS_STEPS_DONE = wp.constant(L.IS_STEPS_DONE)
@@ -84,24 +91,23 @@ ERR_OVERLAP_WALL = wp.constant(L.ERR_OVERLAP_WALL)
 ERR_DOMAIN = wp.constant(L.ERR_DOMAIN)
 ERR_TOO_MANY = wp.constant(L.ERR_TOO_MANY_WALL_CONTACTS)
 
-F64_2D = wp.array2d(dtype=wp.float64)
 
 
 @wp.struct
 class ParticleGroup:
     """The ``particles`` group of :mod:`hislo.dem.backends.arrays` (device views)."""
 
-    pos: wp.array2d(dtype=wp.float64)
-    vel: wp.array2d(dtype=wp.float64)
-    omega: wp.array2d(dtype=wp.float64)
-    force: wp.array2d(dtype=wp.float64)
-    torque: wp.array2d(dtype=wp.float64)
-    radius: wp.array(dtype=wp.float64)
-    mass: wp.array(dtype=wp.float64)
-    inv_mass: wp.array(dtype=wp.float64)
-    inv_inertia: wp.array(dtype=wp.float64)
+    pos: wp.array2d(dtype=REAL)
+    vel: wp.array2d(dtype=REAL)
+    omega: wp.array2d(dtype=REAL)
+    force: wp.array2d(dtype=REAL)
+    torque: wp.array2d(dtype=REAL)
+    radius: wp.array(dtype=REAL)
+    mass: wp.array(dtype=REAL)
+    inv_mass: wp.array(dtype=REAL)
+    inv_inertia: wp.array(dtype=REAL)
     material: wp.array(dtype=wp.int32)
-    pos_at_rebuild: wp.array2d(dtype=wp.float64)
+    pos_at_rebuild: wp.array2d(dtype=REAL)
 
 
 @wp.struct
@@ -110,10 +116,10 @@ class PairGroup:
 
     row: wp.array(dtype=wp.int64)
     partner: wp.array(dtype=wp.int32)
-    spring: wp.array2d(dtype=wp.float64)
-    force: wp.array2d(dtype=wp.float64)
-    tangential: wp.array2d(dtype=wp.float64)
-    rolling: wp.array2d(dtype=wp.float64)
+    spring: wp.array2d(dtype=REAL)
+    force: wp.array2d(dtype=REAL)
+    tangential: wp.array2d(dtype=REAL)
+    rolling: wp.array2d(dtype=REAL)
     rev_row: wp.array(dtype=wp.int64)
     rev_index: wp.array(dtype=wp.int64)
     overlap_flag: wp.array(dtype=wp.int64)
@@ -123,23 +129,23 @@ class PairGroup:
 class WallGroup:
     """Planes, the per-particle wall-contact slots and the tracker reference points."""
 
-    point: wp.array2d(dtype=wp.float64)
-    normal: wp.array2d(dtype=wp.float64)
+    point: wp.array2d(dtype=REAL)
+    normal: wp.array2d(dtype=REAL)
     material: wp.array(dtype=wp.int32)
     slot: wp.array(dtype=wp.int32)
     ws_wall: wp.array2d(dtype=wp.int32)
-    ws_point: wp.array3d(dtype=wp.float64)
-    ws_spring: wp.array3d(dtype=wp.float64)
-    ref_point: wp.array2d(dtype=wp.float64)
+    ws_point: wp.array3d(dtype=REAL)
+    ws_spring: wp.array3d(dtype=REAL)
+    ref_point: wp.array2d(dtype=REAL)
 
 
 @wp.struct
 class MeshGroup:
     """The ``meshes`` and ``candidates`` groups (triangles within reach of each particle)."""
 
-    vert_ref: wp.array2d(dtype=wp.float64)
-    vert: wp.array2d(dtype=wp.float64)
-    vert_at_rebuild: wp.array2d(dtype=wp.float64)
+    vert_ref: wp.array2d(dtype=REAL)
+    vert: wp.array2d(dtype=REAL)
+    vert_at_rebuild: wp.array2d(dtype=REAL)
     vert_mesh: wp.array(dtype=wp.int32)
     tri_vert: wp.array2d(dtype=wp.int32)
     tri_mesh: wp.array(dtype=wp.int32)
@@ -147,8 +153,8 @@ class MeshGroup:
     slot: wp.array(dtype=wp.int32)
     material: wp.array(dtype=wp.int32)
     moving: wp.array(dtype=wp.int32)
-    torque_ref: wp.array2d(dtype=wp.float64)
-    pose: wp.array2d(dtype=wp.float64)
+    torque_ref: wp.array2d(dtype=REAL)
+    pose: wp.array2d(dtype=REAL)
     cand_row: wp.array(dtype=wp.int64)
     cand_tri: wp.array(dtype=wp.int32)
 
@@ -157,30 +163,30 @@ class MeshGroup:
 class ParamGroup:
     """The ``params`` group: pair table and the ``ip``/``fp`` vectors."""
 
-    pair_table: wp.array3d(dtype=wp.float64)
+    pair_table: wp.array3d(dtype=REAL)
     ints: wp.array(dtype=wp.int64)
-    floats: wp.array(dtype=wp.float64)
+    floats: wp.array(dtype=REAL)
 
 
 @wp.struct
 class WorkGroup:
     """The backend's own per-particle work space (never saved)."""
 
-    disp2: wp.array(dtype=wp.float64)        # squared displacement since rebuild [m^2]
+    disp2: wp.array(dtype=REAL)        # squared displacement since rebuild [m^2]
     err: wp.array2d(dtype=wp.int64)          # first guard trip: code, particle, aux
     new_wall: wp.array2d(dtype=wp.int32)     # wall slot of contact k, -1 none
-    new_point: wp.array3d(dtype=wp.float64)  # contact point [m]
-    new_spring: wp.array3d(dtype=wp.float64)  # tangential spring [m]
-    load: wp.array3d(dtype=wp.float64)       # contact force F and (q - ref) x F [N, N m]
-    wall_load: wp.array3d(dtype=wp.float64)  # per chunk and tracker slot: -(F, M) [N, N m]
+    new_point: wp.array3d(dtype=REAL)  # contact point [m]
+    new_spring: wp.array3d(dtype=REAL)  # tangential spring [m]
+    load: wp.array3d(dtype=REAL)       # contact force F and (q - ref) x F [N, N m]
+    wall_load: wp.array3d(dtype=REAL)  # per chunk and tracker slot: -(F, M) [N, N m]
     new_part: wp.array2d(dtype=wp.int32)     # part slot of contact k, -1 none
     sc_t: wp.array2d(dtype=wp.int32)         # touching triangles of particle i
     sc_key: wp.array2d(dtype=wp.int32)       # their order by distance
     sc_acc: wp.array2d(dtype=wp.int32)       # 1 kept after de-duplication
-    sc_q: wp.array3d(dtype=wp.float64)       # closest points [m]
-    vdisp2: wp.array(dtype=wp.float64)       # squared vertex move since rebuild [m^2]
-    dmax: wp.array(dtype=wp.float64)         # [0]: largest disp2 of the last drift [m^2]
-    vmax: wp.array(dtype=wp.float64)         # [0]: largest vdisp2 of this step [m^2]
+    sc_q: wp.array3d(dtype=REAL)       # closest points [m]
+    vdisp2: wp.array(dtype=REAL)       # squared vertex move since rebuild [m^2]
+    dmax: wp.array(dtype=REAL)         # [0]: largest disp2 of the last drift [m^2]
+    vmax: wp.array(dtype=REAL)         # [0]: largest vdisp2 of this step [m^2]
     tripped: wp.array(dtype=wp.int32)        # [0]: 1 if a guard tripped this step
 
 
@@ -196,7 +202,7 @@ def trip(wk: WorkGroup, i: int, code: int, aux: wp.int64):
 
 
 @wp.func
-def sgn(x: wp.float64):
+def sgn(x: REAL):
     """np.sign for a float: -1, 0 or 1 (NaN stays NaN)."""
     if x > ZERO:
         return ONE
@@ -206,8 +212,8 @@ def sgn(x: wp.float64):
 
 
 @wp.func
-def normal_law(P: wp.array3d(dtype=wp.float64), a: int, b: int, model: int,
-               delta: wp.float64, vn: wp.float64, meff: wp.float64, reff: wp.float64,
+def normal_law(P: wp.array3d(dtype=REAL), a: int, b: int, model: int,
+               delta: REAL, vn: REAL, meff: REAL, reff: REAL,
                no_tension: int):
     """Normal force magnitude f_n [N] (clipped at 0 if no_tension) and the tangential
     stiffness k_t [N/m] and damping c_t [kg/s]: linear (f_n = k_n delta - c_n v_n) or
@@ -235,19 +241,19 @@ def normal_law(P: wp.array3d(dtype=wp.float64), a: int, b: int, model: int,
 
 
 @wp.func
-def rolling_torque(mur: wp.float64, reff: wp.float64, fn: wp.float64, wr: wp.vec3d):
+def rolling_torque(mur: REAL, reff: REAL, fn: REAL, wr: VEC3):
     """Constant-torque rolling resistance on i: M_r = -mu_r R* |F_n| w_rel/|w_rel| [N m]."""
     wm = wp.sqrt(wr[0] * wr[0] + wr[1] * wr[1] + wr[2] * wr[2])
     if wm < W_SMALL or mur == ZERO:
-        return wp.vec3d(ZERO, ZERO, ZERO)
+        return VEC3(ZERO, ZERO, ZERO)
     s = -mur * reff * wp.abs(fn) / wm
-    return wp.vec3d(s * wr[0], s * wr[1], s * wr[2])
+    return VEC3(s * wr[0], s * wr[1], s * wr[2])
 
 
 @wp.func
-def contact(P: wp.array3d(dtype=wp.float64), a: int, b: int, mode: wp.vec3i,
-            n: wp.vec3d, delta: wp.float64, vr: wp.vec3d, wsum: wp.vec3d,
-            meff: wp.float64, reff: wp.float64, h: wp.vec3d, dt: wp.float64):
+def contact(P: wp.array3d(dtype=REAL), a: int, b: int, mode: wp.vec3i,
+            n: VEC3, delta: REAL, vr: VEC3, wsum: VEC3,
+            meff: REAL, reff: REAL, h: VEC3, dt: REAL):
     """One contact with tangential history (``_contact.contact_force``); ``mode`` =
     (model, no_tension, update the spring), ``meff``/``reff`` effective mass and radius.
 
@@ -299,14 +305,14 @@ def contact(P: wp.array3d(dtype=wp.float64), a: int, b: int, mode: wp.vec3i,
             fsx = ZERO
             fsy = ZERO
             fsz = ZERO
-    f = wp.vec3d(fn * nx + fsx, fn * ny + fsy, fn * nz + fsz)
-    return f, wp.vec3d(fsx, fsy, fsz), fn, wp.vec3d(hx, hy, hz)
+    f = VEC3(fn * nx + fsx, fn * ny + fsy, fn * nz + fsz)
+    return f, VEC3(fsx, fsy, fsz), fn, VEC3(hx, hy, hz)
 
 
 @wp.func
-def cross_n(n: wp.vec3d, s: wp.vec3d):
+def cross_n(n: VEC3, s: VEC3):
     """n x s, component by component."""
-    return wp.vec3d(n[1] * s[2] - n[2] * s[1], n[2] * s[0] - n[0] * s[2],
+    return VEC3(n[1] * s[2] - n[2] * s[1], n[2] * s[0] - n[0] * s[2],
                     n[0] * s[1] - n[1] * s[0])
 
 
@@ -325,8 +331,8 @@ def pair_pass(p: ParticleGroup, pr: PairGroup, prm: ParamGroup, upd: int):
     xi2 = p.pos[i, 2]
     ri = p.radius[i]
     mi = p.mass[i]
-    sf = wp.vec3d(ZERO, ZERO, ZERO)
-    st = wp.vec3d(ZERO, ZERO, ZERO)
+    sf = VEC3(ZERO, ZERO, ZERO)
+    st = VEC3(ZERO, ZERO, ZERO)
     for k in range(int(pr.row[i]), int(pr.row[i + 1])):
         j = pr.partner[k]
         dx = xi0 - p.pos[j, 0]
@@ -345,21 +351,21 @@ def pair_pass(p: ParticleGroup, pr: PairGroup, prm: ParamGroup, upd: int):
             continue
         d = wp.sqrt(d2)
         inv = ONE / d
-        n = wp.vec3d(dx * inv, dy * inv, dz * inv)
+        n = VEC3(dx * inv, dy * inv, dz * inv)
         delta = rsum - d
         if delta > ovl * wp.min(ri, rj):
             flag = k + 1
         mj = p.mass[j]
         meff = mi * mj / (mi + mj)
-        vr = wp.vec3d(p.vel[i, 0] - p.vel[j, 0], p.vel[i, 1] - p.vel[j, 1],
+        vr = VEC3(p.vel[i, 0] - p.vel[j, 0], p.vel[i, 1] - p.vel[j, 1],
                       p.vel[i, 2] - p.vel[j, 2])
-        ws = wp.vec3d(ri * p.omega[i, 0] + rj * p.omega[j, 0],
+        ws = VEC3(ri * p.omega[i, 0] + rj * p.omega[j, 0],
                       ri * p.omega[i, 1] + rj * p.omega[j, 1],
                       ri * p.omega[i, 2] + rj * p.omega[j, 2])
         reff = ZERO  # unused by the linear law without rolling
         if model != 0 or rolling != 0:
             reff = ri * rj / rsum
-        h = wp.vec3d(pr.spring[k, 0], pr.spring[k, 1], pr.spring[k, 2])
+        h = VEC3(pr.spring[k, 0], pr.spring[k, 1], pr.spring[k, 2])
         f, fs, fn, h = contact(prm.pair_table, p.material[i], p.material[j], mode, n,
                                delta, vr, ws, meff, reff, h, dt)
         if upd != 0:
@@ -369,16 +375,16 @@ def pair_pass(p: ParticleGroup, pr: PairGroup, prm: ParamGroup, upd: int):
         for c in range(3):
             pr.force[k, c] = f[c]
             pr.tangential[k, c] = q[c]
-        sf = wp.vec3d(sf[0] + f[0], sf[1] + f[1], sf[2] + f[2])
-        st = wp.vec3d(st[0] - ri * q[0], st[1] - ri * q[1], st[2] - ri * q[2])
+        sf = VEC3(sf[0] + f[0], sf[1] + f[1], sf[2] + f[2])
+        st = VEC3(st[0] - ri * q[0], st[1] - ri * q[1], st[2] - ri * q[2])
         if rolling != 0:
             mr = rolling_torque(prm.pair_table[p.material[i], p.material[j], IMUR], reff, fn,
-                                wp.vec3d(p.omega[i, 0] - p.omega[j, 0],
+                                VEC3(p.omega[i, 0] - p.omega[j, 0],
                                          p.omega[i, 1] - p.omega[j, 1],
                                          p.omega[i, 2] - p.omega[j, 2]))
             for c in range(3):
                 pr.rolling[k, c] = mr[c]
-            st = wp.vec3d(st[0] + mr[0], st[1] + mr[1], st[2] + mr[2])
+            st = VEC3(st[0] + mr[0], st[1] + mr[1], st[2] + mr[2])
     for c in range(3):
         p.force[i, c] = sf[c]
         p.torque[i, c] = st[c]
@@ -386,7 +392,7 @@ def pair_pass(p: ParticleGroup, pr: PairGroup, prm: ParamGroup, upd: int):
 
 
 @wp.func
-def match_slot(wl: WallGroup, i: int, maxw: int, wall: int, q: wp.vec3d, lim2: wp.float64,
+def match_slot(wl: WallGroup, i: int, maxw: int, wall: int, q: VEC3, lim2: REAL,
                used: int):
     """Previous wall-contact slot of particle i on ``wall`` nearest to q within sqrt(lim2)."""
     best = int(-1)
@@ -406,7 +412,7 @@ def match_slot(wl: WallGroup, i: int, maxw: int, wall: int, q: wp.vec3d, lim2: w
 
 @wp.func
 def plane_contacts(p: ParticleGroup, wl: WallGroup, prm: ParamGroup, wk: WorkGroup, i: int,
-                   upd: int, f0: wp.vec3d, t0: wp.vec3d):
+                   upd: int, f0: VEC3, t0: VEC3):
     """Forces of particle i's plane contacts added to (f0, t0); history slots of the next
     step in ``wk``; each contact's load for the trackers. Returns (force, torque, count,
     bit mask of the previous slots taken)."""
@@ -419,9 +425,9 @@ def plane_contacts(p: ParticleGroup, wl: WallGroup, prm: ParamGroup, wk: WorkGro
     mi = p.mass[i]
     lm = prm.floats[FP_MATCH] * ri
     lim2 = lm * lm
-    x = wp.vec3d(p.pos[i, 0], p.pos[i, 1], p.pos[i, 2])
-    v = wp.vec3d(p.vel[i, 0], p.vel[i, 1], p.vel[i, 2])
-    ws = wp.vec3d(ri * p.omega[i, 0], ri * p.omega[i, 1], ri * p.omega[i, 2])
+    x = VEC3(p.pos[i, 0], p.pos[i, 1], p.pos[i, 2])
+    v = VEC3(p.vel[i, 0], p.vel[i, 1], p.vel[i, 2])
+    ws = VEC3(ri * p.omega[i, 0], ri * p.omega[i, 1], ri * p.omega[i, 2])
     fx = f0[0]
     fy = f0[1]
     fz = f0[2]
@@ -442,13 +448,13 @@ def plane_contacts(p: ParticleGroup, wl: WallGroup, prm: ParamGroup, wk: WorkGro
         wall = wl.slot[q]
         if delta > ovl * ri:
             trip(wk, i, ERR_OVERLAP_WALL, wp.int64(wall))
-        n = wp.vec3d(wl.normal[q, 0], wl.normal[q, 1], wl.normal[q, 2])
-        cp = wp.vec3d(x[0] - dd * n[0], x[1] - dd * n[1], x[2] - dd * n[2])
+        n = VEC3(wl.normal[q, 0], wl.normal[q, 1], wl.normal[q, 2])
+        cp = VEC3(x[0] - dd * n[0], x[1] - dd * n[1], x[2] - dd * n[2])
         s = match_slot(wl, i, maxw, wall, cp, lim2, used)
-        h = wp.vec3d(ZERO, ZERO, ZERO)
+        h = VEC3(ZERO, ZERO, ZERO)
         if s >= 0:
             used = used | (1 << s)
-            h = wp.vec3d(wl.ws_spring[i, s, 0], wl.ws_spring[i, s, 1], wl.ws_spring[i, s, 2])
+            h = VEC3(wl.ws_spring[i, s, 0], wl.ws_spring[i, s, 1], wl.ws_spring[i, s, 2])
         g, gs, fn, h = contact(prm.pair_table, p.material[i], wl.material[q], mode, n,
                                delta, v, ws, mi, ri, h, dt)
         fx += g[0]
@@ -460,7 +466,7 @@ def plane_contacts(p: ParticleGroup, wl: WallGroup, prm: ParamGroup, wk: WorkGro
         tz -= ri * qt[2]
         if rolling != 0:
             mr = rolling_torque(prm.pair_table[p.material[i], wl.material[q], IMUR], ri, fn,
-                                wp.vec3d(p.omega[i, 0] - ZERO, p.omega[i, 1] - ZERO,
+                                VEC3(p.omega[i, 0] - ZERO, p.omega[i, 1] - ZERO,
                                          p.omega[i, 2] - ZERO))
             tx += mr[0]
             ty += mr[1]
@@ -468,11 +474,11 @@ def plane_contacts(p: ParticleGroup, wl: WallGroup, prm: ParamGroup, wk: WorkGro
         store_load(wl, wk, i, nw, wall, cp, g, h)
         wk.new_part[i, nw] = -1
         nw += 1
-    return wp.vec3d(fx, fy, fz), wp.vec3d(tx, ty, tz), nw, used
+    return VEC3(fx, fy, fz), VEC3(tx, ty, tz), nw, used
 
 
 @wp.func
-def closest_point_triangle(p: wp.vec3d, a: wp.vec3d, b: wp.vec3d, c: wp.vec3d):
+def closest_point_triangle(p: VEC3, a: VEC3, b: VEC3, c: VEC3):
     """Closest point of triangle abc to p (Ericson 2005, Real-Time Collision Detection,
     5.1.5; ``_contact.closest_point_triangle``, same operations)."""
     abx = b[0] - a[0]
@@ -498,7 +504,7 @@ def closest_point_triangle(p: wp.vec3d, a: wp.vec3d, b: wp.vec3d, c: wp.vec3d):
     vc = d1 * d4 - d3 * d2
     if vc <= ZERO and d1 >= ZERO and d3 <= ZERO:
         t = d1 / (d1 - d3)
-        return wp.vec3d(a[0] + t * abx, a[1] + t * aby, a[2] + t * abz)
+        return VEC3(a[0] + t * abx, a[1] + t * aby, a[2] + t * abz)
     cpx = p[0] - c[0]
     cpy = p[1] - c[1]
     cpz = p[2] - c[2]
@@ -509,27 +515,27 @@ def closest_point_triangle(p: wp.vec3d, a: wp.vec3d, b: wp.vec3d, c: wp.vec3d):
     vb = d5 * d2 - d1 * d6
     if vb <= ZERO and d2 >= ZERO and d6 <= ZERO:
         t = d2 / (d2 - d6)
-        return wp.vec3d(a[0] + t * acx, a[1] + t * acy, a[2] + t * acz)
+        return VEC3(a[0] + t * acx, a[1] + t * acy, a[2] + t * acz)
     va = d3 * d6 - d5 * d4
     if va <= ZERO and (d4 - d3) >= ZERO and (d5 - d6) >= ZERO:
         t = (d4 - d3) / ((d4 - d3) + (d5 - d6))
-        return wp.vec3d(b[0] + t * (c[0] - b[0]), b[1] + t * (c[1] - b[1]),
+        return VEC3(b[0] + t * (c[0] - b[0]), b[1] + t * (c[1] - b[1]),
                         b[2] + t * (c[2] - b[2]))
     denom = ONE / (va + vb + vc)
     vv = vb * denom
     ww = vc * denom
-    return wp.vec3d(a[0] + abx * vv + acx * ww, a[1] + aby * vv + acy * ww,
+    return VEC3(a[0] + abx * vv + acx * ww, a[1] + aby * vv + acy * ww,
                     a[2] + abz * vv + acz * ww)
 
 
 @wp.func
 def vert(me: MeshGroup, t: int, corner: int):
     q = me.tri_vert[t, corner]
-    return wp.vec3d(me.vert[q, 0], me.vert[q, 1], me.vert[q, 2])
+    return VEC3(me.vert[q, 0], me.vert[q, 1], me.vert[q, 2])
 
 
 @wp.func
-def touching_triangles(me: MeshGroup, wk: WorkGroup, i: int, x: wp.vec3d, r2: wp.float64,
+def touching_triangles(me: MeshGroup, wk: WorkGroup, i: int, x: VEC3, r2: REAL,
                        maxc: int):
     """Candidate triangles of particle i closer than its radius, with their closest points
     (``numba_cpu.forces.touching_triangles``). Returns their number."""
@@ -553,7 +559,7 @@ def touching_triangles(me: MeshGroup, wk: WorkGroup, i: int, x: wp.vec3d, r2: wp
 
 
 @wp.func
-def dist2(wk: WorkGroup, i: int, k: int, x: wp.vec3d):
+def dist2(wk: WorkGroup, i: int, k: int, x: VEC3):
     dx = x[0] - wk.sc_q[i, k, 0]
     dy = x[1] - wk.sc_q[i, k, 1]
     dz = x[2] - wk.sc_q[i, k, 2]
@@ -561,8 +567,8 @@ def dist2(wk: WorkGroup, i: int, k: int, x: wp.vec3d):
 
 
 @wp.func
-def dedup_mesh_contacts(me: MeshGroup, wk: WorkGroup, i: int, nc: int, x: wp.vec3d,
-                        eps: wp.float64):
+def dedup_mesh_contacts(me: MeshGroup, wk: WorkGroup, i: int, nc: int, x: VEC3,
+                        eps: REAL):
     """Keep the contacts not shadowed by a closer accepted one of the same mesh (closest
     first; ``numba_cpu.forces._dedup_mesh_contacts``): no double count at shared edges."""
     for q in range(nc):
@@ -618,12 +624,12 @@ def face_normal(me: MeshGroup, t: int):
     ny = e1z * e2x - e1x * e2z
     nz = e1x * e2y - e1y * e2x
     nn = wp.sqrt(nx * nx + ny * ny + nz * nz)
-    return wp.vec3d(nx / nn, ny / nn, nz / nn)
+    return VEC3(nx / nn, ny / nn, nz / nn)
 
 
 @wp.func
-def store_load(wl: WallGroup, wk: WorkGroup, i: int, k: int, wall: int, cp: wp.vec3d,
-               g: wp.vec3d, h: wp.vec3d):
+def store_load(wl: WallGroup, wk: WorkGroup, i: int, k: int, wall: int, cp: VEC3,
+               g: VEC3, h: VEC3):
     """Contact k of particle i: its slot, point, spring and load (F, (q - ref) x F)."""
     wk.new_wall[i, k] = wall
     rx = cp[0] - wl.ref_point[wall, 0]
@@ -641,7 +647,7 @@ def store_load(wl: WallGroup, wk: WorkGroup, i: int, k: int, wall: int, cp: wp.v
 @wp.func
 def mesh_contacts(p: ParticleGroup, me: MeshGroup, wl: WallGroup, prm: ParamGroup,
                   wk: WorkGroup, i: int, upd: int, nc: int, nw0: int, used0: int,
-                  f0: wp.vec3d, t0: wp.vec3d):
+                  f0: VEC3, t0: VEC3):
     """Forces of the kept mesh contacts of particle i added to (f0, t0), after its
     ``nw0`` plane contacts (``numba_cpu.forces.mesh_contacts`` and ``wall_forces``).
     Returns (force, torque, contact count)."""
@@ -654,8 +660,8 @@ def mesh_contacts(p: ParticleGroup, me: MeshGroup, wl: WallGroup, prm: ParamGrou
     mi = p.mass[i]
     lm = prm.floats[FP_MATCH] * ri
     lim2 = lm * lm
-    x = wp.vec3d(p.pos[i, 0], p.pos[i, 1], p.pos[i, 2])
-    ws = wp.vec3d(ri * p.omega[i, 0], ri * p.omega[i, 1], ri * p.omega[i, 2])
+    x = VEC3(p.pos[i, 0], p.pos[i, 1], p.pos[i, 2])
+    ws = VEC3(ri * p.omega[i, 0], ri * p.omega[i, 1], ri * p.omega[i, 2])
     fx = f0[0]
     fy = f0[1]
     fz = f0[2]
@@ -674,14 +680,14 @@ def mesh_contacts(p: ParticleGroup, me: MeshGroup, wl: WallGroup, prm: ParamGrou
             break
         t = wk.sc_t[i, q]
         m = me.tri_mesh[t]
-        cp = wp.vec3d(wk.sc_q[i, q, 0], wk.sc_q[i, q, 1], wk.sc_q[i, q, 2])
+        cp = VEC3(wk.sc_q[i, q, 0], wk.sc_q[i, q, 1], wk.sc_q[i, q, 2])
         dx = x[0] - cp[0]
         dy = x[1] - cp[1]
         dz = x[2] - cp[2]
         d = wp.sqrt(dx * dx + dy * dy + dz * dz)
-        n = wp.vec3d(ZERO, ZERO, ZERO)
+        n = VEC3(ZERO, ZERO, ZERO)
         if d > ZERO:
-            n = wp.vec3d(dx / d, dy / d, dz / d)
+            n = VEC3(dx / d, dy / d, dz / d)
         else:
             n = face_normal(me, t)
         delta = ri - d
@@ -694,14 +700,14 @@ def mesh_contacts(p: ParticleGroup, me: MeshGroup, wl: WallGroup, prm: ParamGrou
         rx = cp[0] - me.pose[m, POSE_C]
         ry = cp[1] - me.pose[m, POSE_C + 1]
         rz = cp[2] - me.pose[m, POSE_C + 2]
-        vr = wp.vec3d(p.vel[i, 0] - (me.pose[m, POSE_VC] + oy * rz - oz * ry),
+        vr = VEC3(p.vel[i, 0] - (me.pose[m, POSE_VC] + oy * rz - oz * ry),
                       p.vel[i, 1] - (me.pose[m, POSE_VC + 1] + oz * rx - ox * rz),
                       p.vel[i, 2] - (me.pose[m, POSE_VC + 2] + ox * ry - oy * rx))
         s = match_slot(wl, i, maxw, wall, cp, lim2, used)
-        h = wp.vec3d(ZERO, ZERO, ZERO)
+        h = VEC3(ZERO, ZERO, ZERO)
         if s >= 0:
             used = used | (1 << s)
-            h = wp.vec3d(wl.ws_spring[i, s, 0], wl.ws_spring[i, s, 1], wl.ws_spring[i, s, 2])
+            h = VEC3(wl.ws_spring[i, s, 0], wl.ws_spring[i, s, 1], wl.ws_spring[i, s, 2])
         g, gs, fn, h = contact(prm.pair_table, p.material[i], me.material[m], mode, n,
                                delta, vr, ws, mi, ri, h, dt)
         fx += g[0]
@@ -713,7 +719,7 @@ def mesh_contacts(p: ParticleGroup, me: MeshGroup, wl: WallGroup, prm: ParamGrou
         tz -= ri * qt[2]
         if rolling != 0:
             mr = rolling_torque(prm.pair_table[p.material[i], me.material[m], IMUR], ri, fn,
-                                wp.vec3d(p.omega[i, 0] - ox, p.omega[i, 1] - oy,
+                                VEC3(p.omega[i, 0] - ox, p.omega[i, 1] - oy,
                                          p.omega[i, 2] - oz))
             tx += mr[0]
             ty += mr[1]
@@ -721,12 +727,12 @@ def mesh_contacts(p: ParticleGroup, me: MeshGroup, wl: WallGroup, prm: ParamGrou
         store_load(wl, wk, i, nw, wall, cp, g, h)
         wk.new_part[i, nw] = me.tri_part[t]
         nw += 1
-    return wp.vec3d(fx, fy, fz), wp.vec3d(tx, ty, tz), nw
+    return VEC3(fx, fy, fz), VEC3(tx, ty, tz), nw
 
 
 @wp.kernel
-def set_poses(me: MeshGroup, poses: wp.array3d(dtype=wp.float64), s: int,
-              ref_point: wp.array2d(dtype=wp.float64), slot_mesh: wp.array(dtype=wp.int32)):
+def set_poses(me: MeshGroup, poses: wp.array3d(dtype=REAL), s: int,
+              ref_point: wp.array2d(dtype=REAL), slot_mesh: wp.array(dtype=wp.int32)):
     """Poses of the moving meshes at step s of the call and the torque points of their
     tracker slots (one thread; ``numba_cpu.integration.apply_poses``)."""
     for m in range(me.pose.shape[0]):
@@ -782,14 +788,14 @@ def write_slots(wl: WallGroup, wk: WorkGroup, i: int, nw: int, maxw: int):
 
 
 @wp.func
-def damp(alpha: wp.float64, half: wp.float64, f: wp.float64, v: wp.float64, im: wp.float64):
+def damp(alpha: REAL, half: REAL, f: REAL, v: REAL, im: REAL):
     """PFC local damping of one component: F (1 - alpha sgn(F (v + dt/2 F/m)))."""
     return f * (ONE - alpha * sgn(f * (v + half * f * im)))
 
 
 @wp.func
-def check_state(p: ParticleGroup, prm: ParamGroup, wk: WorkGroup, i: int, sp2: wp.float64,
-                xsum: wp.float64):
+def check_state(p: ParticleGroup, prm: ParamGroup, wk: WorkGroup, i: int, sp2: REAL,
+                xsum: REAL):
     """Guards after the kick: NaN, runaway speed, particle outside the domain."""
     if wk.err[i, 0] != wp.int64(0):
         return
@@ -836,9 +842,9 @@ def particle_pass(p: ParticleGroup, pr: PairGroup, wl: WallGroup, me: MeshGroup,
             tz -= pr.rolling[k, 2]
     if pr.overlap_flag[i] != wp.int64(0):
         trip(wk, i, ERR_OVERLAP_PAIR, pr.overlap_flag[i] - wp.int64(1))
-    f, t, nw, used = plane_contacts(p, wl, prm, wk, i, upd, wp.vec3d(fx, fy, fz),
-                                    wp.vec3d(tx, ty, tz))
-    xi = wp.vec3d(p.pos[i, 0], p.pos[i, 1], p.pos[i, 2])
+    f, t, nw, used = plane_contacts(p, wl, prm, wk, i, upd, VEC3(fx, fy, fz),
+                                    VEC3(tx, ty, tz))
+    xi = VEC3(p.pos[i, 0], p.pos[i, 1], p.pos[i, 2])
     nc = touching_triangles(me, wk, i, xi, ri * ri, int(prm.ints[IP_MAXC]))
     f, t, nw = mesh_contacts(p, me, wl, prm, wk, i, upd, nc, nw, used, f, t)
     maxw = int(prm.ints[IP_MAXW])
@@ -957,7 +963,7 @@ def chunk_walls(wk: WorkGroup):
 
 
 @wp.kernel
-def reduce_walls(wk: WorkGroup, wsum: wp.array2d(dtype=wp.float64)):
+def reduce_walls(wk: WorkGroup, wsum: wp.array2d(dtype=REAL)):
     """wsum[s, k] = sum over chunks of wall_load[c, s, k], in chunk order (one thread per
     (s, k); ``numba_cpu.trackers.reduce_walls``)."""
     t = wp.tid()
@@ -970,11 +976,11 @@ def reduce_walls(wk: WorkGroup, wsum: wp.array2d(dtype=wp.float64)):
 
 
 @wp.kernel
-def finish_step(wsum: wp.array2d(dtype=wp.float64), maxabs: wp.array2d(dtype=wp.float64),
-                maxmag: wp.array(dtype=wp.float64), istat: wp.array(dtype=wp.int64),
+def finish_step(wsum: wp.array2d(dtype=REAL), maxabs: wp.array2d(dtype=REAL),
+                maxmag: wp.array(dtype=REAL), istat: wp.array(dtype=wp.int64),
                 every: wp.int64, s_done: int, rec_step: wp.array(dtype=wp.int64),
-                rec_f: wp.array3d(dtype=wp.float64), rec_maxabs: wp.array3d(dtype=wp.float64),
-                rec_maxmag: wp.array2d(dtype=wp.float64)):
+                rec_f: wp.array3d(dtype=REAL), rec_maxabs: wp.array3d(dtype=REAL),
+                rec_maxmag: wp.array2d(dtype=REAL)):
     """Step counter, interval maxima of the tracker loads and a sample every ``every``
     steps (one thread; :func:`hislo.dem.backends.numba_cpu.trackers.record`)."""
     istat[IS_STEP] = istat[IS_STEP] + wp.int64(1)
