@@ -2,6 +2,7 @@
 
     hislo dem run SCENARIO.toml --out DIR [--mass-scale 0.1] [--radius-scale 1.5]
                  [--dump-height 5.5] [--body-mesh body.stl] [--dt 1.5e-4] [--threads 2]
+                 [--backend numba|warp] [--device cpu|cuda]
                  [--seeds 8 | --seeds 1,2,3] [--executor processes] [--scheduler ADDRESS]
 
 Rerunning with the same ``--out`` resumes an interrupted run. With ``--seeds`` the case is
@@ -13,10 +14,12 @@ command: the CLI is the top layer, while ``hislo.dumping`` itself never imports
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import typer
 
+from hislo.study.options_cli import option, with_option_groups
 from hislo.units import option_parser, parse_choice, parse_quantity, parse_whole
 
 
@@ -26,11 +29,44 @@ def _q(unit, option, what, **bounds):
     return option_parser(parse_quantity, unit, option, what=what, **bounds)
 
 
+@dataclass(frozen=True)
+class Engine:
+    """``--threads``, ``--backend``, ``--device``: the DEM engine of ``hislo dem run`` (an
+    option group, :func:`hislo.study.options_cli.with_option_groups`)."""
+
+    threads: int | None = option(None, "--threads", help="Threads for the DEM engine.",
+                                 parser=option_parser(parse_whole, "--threads", low=1,
+                                                      high=256))
+    backend: str = option("numba", "--backend", help="DEM engine: numba (CPU threads) or "
+                          "warp (NVIDIA Warp, pip install 'hislo[gpu]'; docs/dem.md "
+                          "\"Warp backend\").",
+                          parser=option_parser(parse_choice, ("numba", "warp"), "--backend"))
+    device: str = option("cpu", "--device", help="Device of --backend warp: cpu (Warp's "
+                         "CPU device, one thread) or cuda (the first NVIDIA GPU); numba "
+                         "runs on the CPU only.",
+                         parser=option_parser(parse_choice, ("cpu", "cuda"), "--device"))
+
+    def check(self) -> None:
+        """``--device cuda`` needs ``--backend warp``; ``--backend warp`` needs warp-lang
+        (refused before any work, in one line: the optional extra ``hislo[gpu]``)."""
+        from importlib.util import find_spec
+
+        from hislo.errors import InputError
+
+        if self.device != "cpu" and self.backend != "warp":
+            raise InputError("--device", self.device, "cpu with --backend numba",
+                             "--device cuda runs the warp backend: give --backend warp")
+        if self.backend == "warp" and find_spec("warp") is None:
+            raise InputError("--backend", self.backend, "numba (warp-lang is not "
+                             "installed)", "pip install 'hislo[gpu]'")
+
+
 dem_app = typer.Typer(rich_markup_mode=None, help="DEM simulation of the shovel dumping passes into the truck body.",
                       no_args_is_help=True)
 
 
 @dem_app.command("run")
+@with_option_groups
 def run(scenario_file: Path = typer.Argument(..., help="Scenario TOML file."),
         out: Path = typer.Option(..., "--out", help="Output directory (resumes if it exists)."),
         dump_height_m: float | None = typer.Option(None, "--dump-height",
@@ -49,9 +85,7 @@ def run(scenario_file: Path = typer.Argument(..., help="Scenario TOML file."),
         dt_s: float | None = typer.Option(None, "--dt", help="Time step [s] (default 1/12 of the contact period).",
                                           parser=_q("s", "--dt", "a time step", low=0,
                                                     high=1e-2, low_open=True)),
-        threads: int | None = typer.Option(None, help="Threads for the DEM engine.",
-                                           parser=option_parser(parse_whole, "--threads",
-                                                                low=1, high=256)),
+        engine: Engine = None,
         seed: int | None = typer.Option(None, help="Seed of the particle placement "
                                         "(default 1; for several, --seeds).",
                                         parser=option_parser(parse_whole, "--seed", low=0,
@@ -107,6 +141,7 @@ def run(scenario_file: Path = typer.Argument(..., help="Scenario TOML file."),
     console = plain_console()
     check_out_dir(out)
     _check_ensemble_options(seed, seeds, executor, scheduler)
+    engine.check()
     if seeds is not None:
         from hislo.study.dem_ensemble import parse_seeds
 
@@ -117,10 +152,11 @@ def run(scenario_file: Path = typer.Argument(..., help="Scenario TOML file."),
     if dump_height_m is not None:
         scen = scen.with_updates({"plan.dump_height_m": dump_height_m})
     settings = DumpSettings(mass_scale=mass_scale, radius_scale=radius_scale,
-                            geometry_scale=geometry_scale, dt_s=dt_s, n_threads=threads,
+                            geometry_scale=geometry_scale, dt_s=dt_s, n_threads=engine.threads,
                             seed=1 if seed is None else seed,
                             dipper_x_from_front_fraction=dipper_x_fraction, pass_max_s=pass_max_s,
-                            coupling=coupling, coupling_dt_s=coupling_dt_s)
+                            coupling=coupling, coupling_dt_s=coupling_dt_s,
+                            backend=engine.backend, device=engine.device)
     body = load_user_mesh(body_mesh, scale_to_m=mesh_scale) if body_mesh else None
     if seeds is not None:  # two-way members: the truck as each member's coupled body
         return _run_ensemble(console, scen, settings, seeds, out, executor, scheduler, body)

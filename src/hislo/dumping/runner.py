@@ -53,9 +53,12 @@ def fill_cache_key(scenario, settings: DumpSettings) -> str:
               "geometry_scale", "fill_porosity", "fill_settle_max_s", "fill_local_damping",
               "backend", "fill_method", "fill_friction_settle_s", "rolling_friction",
               "fill_pack_local_damping")
+    picked = {k: getattr(settings, k) for k in fields}
+    if settings.device != "cpu":  # (only then: the keys of fills made before the field)
+        picked["device"] = settings.device
     return input_hash({"shovel": scenario.shovel.model_dump(mode="json"),
                        "material": scenario.material.model_dump(mode="json"),
-                       "settings": {k: getattr(settings, k) for k in fields}})
+                       "settings": picked})
 
 
 def get_fill(scenario, settings: DumpSettings, cache_dir: Path | None, console=None) -> DipperFill:
@@ -223,7 +226,8 @@ def run_dumping(scenario, settings: DumpSettings | None = None, out_dir: str | P
                       inputs_hash=input_hash({"scenario": scenario.model_dump(mode="json"),
                                               "settings": settings.model_dump(mode="json")}))
     hist = ForceHistory(hist.time_s, hist.static_N, hist.dynamic_N, "dem", hist.point_m,
-                        hist.passes, prov, {**hist.meta, "coupling": settings.coupling})
+                        hist.passes, prov, {**hist.meta, "coupling": settings.coupling,
+                                            **engine_meta(settings)})
     figs, prior = [], 0.0
     for rec in records:
         figs.append(pass_figures(rec, scenario, settings, prior))
@@ -238,6 +242,12 @@ def run_dumping(scenario, settings: DumpSettings | None = None, out_dir: str | P
     if out is not None and write_files:
         res.files = write_outputs(res, scenario, settings)
     return res
+
+
+def engine_meta(settings: DumpSettings) -> dict:
+    """The DEM engine of a run, for its history's meta and summary.json: ``dem_backend``
+    (numba or warp) and ``dem_device`` (cpu or cuda; numba runs on the CPU)."""
+    return {"dem_backend": settings.backend, "dem_device": settings.device}
 
 
 def _coupled_segment(sim, rec: PassRecord) -> tuple[np.ndarray, Response]:
@@ -427,6 +437,7 @@ def summary(res: DumpResult, scenario, settings: DumpSettings) -> dict:
         "fill_mean_porosity_to_surface": res.fill.mean_porosity,
         "settings": settings.model_dump(mode="json"),
         "provenance": res.history.provenance.as_dict() if res.history.provenance else None,
+        **engine_meta(settings),
         **_coupling_summary(res, settings),
     }
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_serializer, model_validator
 
 
 class DumpSettings(BaseModel):
@@ -33,7 +33,12 @@ class DumpSettings(BaseModel):
         description="Verlet skin of the neighbour lists as a fraction of the smallest "
                     "radius (larger: fewer rebuilds while the stream falls fast) [-].")
     n_threads: int | None = Field(None, ge=1, le=256, description="Threads (None: all).")
-    backend: str = Field("numba", description="hislo.dem backend name.")
+    backend: str = Field("numba", description="hislo.dem backend name ('numba', or 'warp': "
+                         "NVIDIA Warp, pip install 'hislo[gpu]'; docs/dem.md \"Backends\").")
+    device: Literal["cpu", "cuda"] = Field("cpu",
+        description="Device of the warp backend: 'cpu' (Warp's CPU device) or 'cuda' (the "
+                    "first NVIDIA GPU); the numba backend runs on the CPU only. Passed to "
+                    "hislo.dem.DemSettings.device.")
     seed: int = Field(1, ge=0, description="Seed of the particle placement.")
 
     rolling_friction: float = Field(0.15, ge=0, le=1,
@@ -154,6 +159,24 @@ class DumpSettings(BaseModel):
         description="Simulated time between VTK snapshots [s] (None: key instants only).")
     write_vtk: bool = Field(True, description="Write VTK snapshots at the key instants.")
     write_pngs: bool = Field(True, description="Write PNG side views at the key instants.")
+
+    @model_validator(mode="after")
+    def _device_needs_warp(self):
+        """``device='cuda'`` is a warp backend's device (as in hislo.dem.DemSettings)."""
+        if self.device != "cpu" and self.backend != "warp":
+            raise ValueError(f"device={self.device!r} needs backend='warp' (backend is "
+                             f"{self.backend!r}, which runs on the CPU only)")
+        return self
+
+    @model_serializer(mode="wrap")
+    def _dump(self, handler):
+        """The fields as a dict; ``device`` only where it is not the default 'cpu', so that
+        the keys hashed from the settings (resumed runs, ensemble members, fill caches)
+        of the runs made before the field existed stay what they were."""
+        out = handler(self)
+        if isinstance(out, dict) and out.get("device") == "cpu":
+            del out["device"]
+        return out
 
     def scaled_radii_m(self, material) -> tuple[float, float]:
         """Particle radius range after ``radius_scale`` [m]."""

@@ -186,7 +186,7 @@ def rock_dem_settings(scenario, settings: DumpSettings, domain_min_m, domain_max
                       record_every: int, rolling: bool, local_damping: float = 0.0):
     """The ``hislo.dem`` settings of a run of the scenario's rock: the time step of
     :func:`time_step_s`, gravity, the linear contact model, the skin, the threads and
-    backend of ``settings``, no console output; domain [m], tracker sampling, rolling
+    backend and device of ``settings``, no console output; domain [m], tracker sampling, rolling
     resistance on/off and PFC local damping as given."""
     from hislo.dem import DemSettings
 
@@ -196,7 +196,8 @@ def rock_dem_settings(scenario, settings: DumpSettings, domain_min_m, domain_max
         contact_model="linear", skin_m=settings.skin_fraction * settings.scaled_radii_m(mat)[0],
         domain_min_m=tuple(domain_min_m), domain_max_m=tuple(domain_max_m),
         record_every=record_every, local_damping=local_damping, rolling=rolling,
-        n_threads=settings.n_threads, backend=settings.backend, verbose=False)
+        n_threads=settings.n_threads, backend=settings.backend, device=settings.device,
+        verbose=False)
 
 
 def dipper_fill_system(scenario, settings: DumpSettings, pos, rad, geo, *, friction: float,
