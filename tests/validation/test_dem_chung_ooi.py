@@ -13,6 +13,8 @@ import pytest
 
 from hislo.dem import DemSettings, DemSystem, HertzMindlinMaterial
 
+from dem_backends import BACKENDS, settings_kwargs
+
 # (name, E [Pa], nu, rho [kg/m^3], F_max [N], t_c [s]) -- notes section 3.1 table
 TEST1 = [("glass", 4.8e10, 0.20, 2800.0, 10.70e3, 40.3e-6),
          ("limestone", 2.0e10, 0.25, 2500.0, 7.11e3, 54.2e-6)]
@@ -29,11 +31,13 @@ def _overlap_duration(t, ov):
 
 
 @pytest.mark.parametrize("name,E,nu,rho,f_ref,tc_ref", TEST1)
-def test_1_two_identical_spheres(name, E, nu, rho, f_ref, tc_ref):
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_1_two_identical_spheres(backend, name, E, nu, rho, f_ref, tc_ref):
     R, v = 0.010, 10.0
     dt = tc_ref / 1500
     sim = DemSystem(DemSettings(dt_s=dt, gravity_m_s2=(0, 0, 0), contact_model="hertz_mindlin",
-                                verbose=False, n_threads=1, reference_speed_m_s=20.0))
+                                verbose=False, n_threads=1, reference_speed_m_s=20.0,
+                                **settings_kwargs(backend)))
     sim.add_material(HertzMindlinMaterial(name, rho, E, nu, friction=0.35, restitution=1.0))
     gap = 1e-5
     sim.add_particles([[-R - gap / 2, 0, 0], [R + gap / 2, 0, 0]], [R, R], name,
@@ -55,12 +59,14 @@ def test_1_two_identical_spheres(name, E, nu, rho, f_ref, tc_ref):
 
 
 @pytest.mark.parametrize("name,E,nu,rho,f_ref,tc_ref", TEST2)
-def test_2_sphere_on_rigid_plane(name, E, nu, rho, f_ref, tc_ref):
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_2_sphere_on_rigid_plane(backend, name, E, nu, rho, f_ref, tc_ref):
     R, v = 0.10, 0.2
     dt = tc_ref / 1500
     sim = DemSystem(DemSettings(dt_s=dt, gravity_m_s2=(0, 0, 0), contact_model="hertz_mindlin",
                                 verbose=False, n_threads=1, reference_speed_m_s=v,
-                                record_every=1, steps_per_call=10 ** 6))
+                                record_every=1, steps_per_call=10 ** 6,
+                                **settings_kwargs(backend)))
     sim.add_material(HertzMindlinMaterial(name, rho, E, nu, friction=0.0))
     # the wall is 1000 x stiffer (Chung & Ooi test 2 as set up in Yade)
     sim.add_material(HertzMindlinMaterial("wall", 7800.0, 1000 * E, nu, friction=0.0))

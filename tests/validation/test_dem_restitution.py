@@ -23,6 +23,8 @@ from hislo.dem import DemSettings, DemSystem, HertzMindlinMaterial, LinearMateri
 from hislo.dem.geometry import rectangle_mesh
 from hislo.dem.materials import damping_ratio_from_restitution
 
+from dem_backends import BACKENDS, settings_kwargs, warp_slow
+
 R, RHO, KN = 0.1, 2739.0, 5e7
 E_MOD, NU = 5e9, 0.25
 V0 = 1.0
@@ -55,11 +57,12 @@ def _time_step_s(model, e, no_tension, meff, reff):
     return min(half_period, dashpot) / STEPS_PER_TIME_SCALE
 
 
-def _system(model, e, no_tension, meff, reff):
+def _system(model, e, no_tension, meff, reff, backend):
     dt = _time_step_s(model, e, no_tension, meff, reff)
     sim = DemSystem(DemSettings(dt_s=dt, gravity_m_s2=(0, 0, 0), no_tension=no_tension,
                                 contact_model=model, verbose=False, n_threads=1,
-                                steps_per_call=10 ** 6, force_dt=True))
+                                steps_per_call=10 ** 6, force_dt=True,
+                                **settings_kwargs(backend)))
     for m in _materials(model, e):
         sim.add_material(m)
     return sim
@@ -73,12 +76,12 @@ def _run_until_apart(sim, apart, chunk_steps):
     raise AssertionError("the bodies did not separate")
 
 
-def collide(model, geometry, e, no_tension):
+def collide(model, geometry, e, no_tension, backend="numba"):
     """Restitution delivered by one normal collision [-]."""
     if geometry == "sphere-sphere":
         r2 = 2.0 * R
         m1, m2 = _mass(R, RHO), _mass(r2, 7850.0)
-        sim = _system(model, e, no_tension, m1 * m2 / (m1 + m2), R * r2 / (R + r2))
+        sim = _system(model, e, no_tension, m1 * m2 / (m1 + m2), R * r2 / (R + r2), backend)
         sim.add_particles([[0.0, 0.0, 0.0]], [R], "rock", velocities_m_s=[[V0, 0, 0]])
         sim.add_particles([[R + r2, 0.0, 0.0]], [r2], "steel",
                           velocities_m_s=[[0, 0, 0]])
@@ -87,7 +90,7 @@ def collide(model, geometry, e, no_tension):
         v = sim.velocities_m_s[:, 0]
         assert sim.velocities_m_s[:, 1:] == pytest.approx(0.0, abs=1e-12)
         return (v[1] - v[0]) / V0
-    sim = _system(model, e, no_tension, _mass(R, RHO), R)
+    sim = _system(model, e, no_tension, _mass(R, RHO), R, backend)
     if geometry == "sphere-plane":
         sim.add_plane("floor", (0, 0, 0), (0, 0, 1), "steel")
     else:  # 4 x 4 x 2 triangles; the sphere lands inside a face, off every edge
@@ -103,29 +106,34 @@ def collide(model, geometry, e, no_tension):
 @pytest.mark.parametrize("no_tension", [True, False], ids=["no_tension", "tension"])
 @pytest.mark.parametrize("geometry", GEOMETRIES)
 @pytest.mark.parametrize("e", FAST_E)
-def test_linear_restitution_delivered(e, geometry, no_tension):
-    assert collide("linear", geometry, e, no_tension) == pytest.approx(e, rel=5e-3)
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_linear_restitution_delivered(backend, e, geometry, no_tension):
+    assert collide("linear", geometry, e, no_tension, backend) == pytest.approx(e, rel=5e-3)
 
 
 @pytest.mark.parametrize("no_tension", [True, False], ids=["no_tension", "tension"])
 @pytest.mark.parametrize("geometry", GEOMETRIES)
 @pytest.mark.parametrize("e", FAST_E)
-def test_hertz_mindlin_restitution_delivered(e, geometry, no_tension):
-    assert collide("hertz_mindlin", geometry, e, no_tension) == pytest.approx(e, rel=5e-3)
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_hertz_mindlin_restitution_delivered(backend, e, geometry, no_tension):
+    assert collide("hertz_mindlin", geometry, e, no_tension, backend) == pytest.approx(
+        e, rel=5e-3)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("model", ["linear", "hertz_mindlin"])
 @pytest.mark.parametrize("no_tension", [True, False], ids=["no_tension", "tension"])
 @pytest.mark.parametrize("geometry", GEOMETRIES)
-def test_restitution_delivered_dense_sweep(model, geometry, no_tension):
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_restitution_delivered_dense_sweep(backend, model, geometry, no_tension):
     """e = 0.05, 0.10, ..., 0.95 (19 values) for every law, setting and geometry."""
     es = np.round(np.arange(0.05, 0.951, 0.05), 2)
-    got = np.array([collide(model, geometry, float(e), no_tension) for e in es])
+    got = np.array([collide(model, geometry, float(e), no_tension, backend) for e in es])
     assert np.max(np.abs(got / es - 1.0)) < 5e-3
 
 
-def test_contact_time_with_tension():
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_contact_time_with_tension(backend):
     """Two equal spheres, ζ = 0.3, no_tension=False: the overlap lasts t_c = π/ω_d (1 %)."""
     zeta, steps_per_contact = 0.3, 2000
     meff = _mass(R, RHO) / 2
@@ -133,7 +141,8 @@ def test_contact_time_with_tension():
     tc = math.pi / (wn * math.sqrt(1 - zeta ** 2))
     dt = tc / steps_per_contact
     sim = DemSystem(DemSettings(dt_s=dt, gravity_m_s2=(0, 0, 0), no_tension=False,
-                                verbose=False, n_threads=1, steps_per_call=10 ** 6))
+                                verbose=False, n_threads=1, steps_per_call=10 ** 6,
+                                **settings_kwargs(backend)))
     sim.add_material(LinearMaterial("rock", RHO, KN, 3e7, 0.0, damping_ratio=zeta))
     sim.add_particles([[-R, 0, 0], [R, 0, 0]], [R, R], "rock",
                       velocities_m_s=[[V0, 0, 0], [-V0, 0, 0]])

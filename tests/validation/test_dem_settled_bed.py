@@ -11,6 +11,9 @@ How the weight is shared between floor and walls is NOT asserted: it depends on 
 settling history of a chaotic packing (measured on an AMD EPYC: floor 2480 N of 2453 N with
 the default flags, 2155 N when numba compiles for a generic x86-64 target; walls pulled up
 or pushed down accordingly), so any rounding difference can change it (issue 11.3).
+
+Runs on both DEM backends (issue 18); the warp case (Warp's CPU device, one thread) is
+slow: 125 s against 21 s on numba (2-core AMD EPYC, shared, 2026-12-17).
 """
 
 import numpy as np
@@ -18,10 +21,14 @@ import pytest
 
 from hislo.dem import DemSettings, DemSystem, LinearMaterial, fill_box, open_box_mesh
 
+from dem_backends import settings_kwargs, warp_slow
 
-def test_settled_bed_weight_on_container():
+
+@pytest.mark.parametrize("backend", warp_slow)
+def test_settled_bed_weight_on_container(backend):
     sim = DemSystem(DemSettings(dt_s=2.5e-5, verbose=False, n_threads=1, record_every=100,
-                                local_damping=0.3, steps_per_call=4000))
+                                local_damping=0.3, steps_per_call=4000,
+                                **settings_kwargs(backend)))
     sim.add_material(LinearMaterial("rock", 2739.0, 5e7, 3e7, 0.65, damping_ratio=0.5))
     lo, hi = np.zeros(3), np.array([0.6, 0.6, 1.5])
     pos, rad = fill_box(lo + 0.001, hi - 0.001, 250.0, 2739.0, radius_range_m=(0.04, 0.06),

@@ -5,6 +5,12 @@ Oracles: static equilibrium (force = m g); the incremental tangential spring
 F_t = k_t v dt capped at mu F_n (Cundall & Strack 1979; the one-step probe of
 reference/dem-engines-notes.md section 4: 3,000 N for k_t = 3e7 N/m, 2 m/s, dt = 5e-5 s);
 velocity Verlet conserves energy of a conservative system.
+
+Every test runs on both DEM backends (numba, and warp on Warp's CPU device: issue 18). The
+warp case of the long runs (rolling across the mesh, 30,000 steps; energy, 10^5 steps;
+rolling resistance, 85,000 steps a kind) is marked slow: Warp launches its kernels from
+Python at every step, about 0.5 ms a step for one sphere on the CPU device, so these took
+35-60 s against 0.3-1.6 s on numba (2-core AMD EPYC, 2026-12-17).
 """
 
 import math
@@ -14,13 +20,16 @@ import pytest
 
 from hislo.dem import DemSettings, DemSystem, LinearMaterial, rectangle_mesh
 
+from dem_backends import BACKENDS, settings_kwargs, warp_slow
+
 R, RHO = 0.1, 2739.0
 M = RHO * 4 / 3 * math.pi * R ** 3
 
 
-def _system(dt=2e-5, gravity=(0, 0, -9.81), friction=0.5, zeta=0.3, **kw):
+def _system(backend, dt=2e-5, gravity=(0, 0, -9.81), friction=0.5, zeta=0.3, **kw):
     sim = DemSystem(DemSettings(dt_s=dt, gravity_m_s2=gravity, verbose=False, n_threads=1,
-                                record_every=1, steps_per_call=10 ** 6, **kw))
+                                record_every=1, steps_per_call=10 ** 6,
+                                **settings_kwargs(backend), **kw))
     sim.add_material(LinearMaterial("rock", RHO, 5e7, 3e7, friction, damping_ratio=zeta))
     return sim
 
@@ -37,10 +46,11 @@ def _floor(sim, kind):
                                 (1 / 12 * 0.0, 0.03),    # on an edge
                                 (0.0, 0.0),              # on a vertex shared by 8 triangles
                                 (1 / 12, 1 / 12)])       # on a vertex shared by 4 triangles
-def test_resting_sphere_mesh_equals_plane(xy):
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_resting_sphere_mesh_equals_plane(backend, xy):
     res = {}
     for kind in ("plane", "mesh"):
-        sim = _system()
+        sim = _system(backend)
         sim.add_particles([[xy[0], xy[1], R - 1e-5]], [R], "rock")
         _floor(sim, kind)
         sim.initialise()
@@ -51,11 +61,12 @@ def test_resting_sphere_mesh_equals_plane(xy):
     assert np.allclose(res["mesh"][1], res["plane"][1], rtol=0, atol=1e-12)
 
 
-def test_rolling_across_triangles_feels_the_plane():
+@pytest.mark.parametrize("backend", warp_slow)
+def test_rolling_across_triangles_feels_the_plane(backend):
     """A sphere launched across 288 triangles (with friction) rolls exactly as on a plane."""
     out = {}
     for kind in ("plane", "mesh"):
-        sim = _system(friction=0.6)
+        sim = _system(backend, friction=0.6)
         sim.add_particles([[-0.4, -0.31, R - 2e-5]], [R], "rock", velocities_m_s=[[1.5, 0.9, 0]])
         _floor(sim, kind)
         sim.initialise()
@@ -72,10 +83,11 @@ def test_rolling_across_triangles_feels_the_plane():
 
 
 @pytest.mark.parametrize("kind", ["plane", "mesh"])
-def test_one_step_tangential_probe(kind):
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_one_step_tangential_probe(backend, kind):
     dt, v, kt, mu = 5e-5, 2.0, 3e7, 0.65
     for delta, capped in ((1e-3, False), (1e-5, True)):
-        sim = _system(dt=dt, gravity=(0, 0, 0), friction=mu, zeta=0.0)
+        sim = _system(backend, dt=dt, gravity=(0, 0, 0), friction=mu, zeta=0.0)
         sim.add_particles([[0.01, 0.02, R - delta]], [R], "rock", velocities_m_s=[[v, 0, 0]])
         _floor(sim, kind)
         sim.initialise()
@@ -93,11 +105,12 @@ def test_one_step_tangential_probe(kind):
         assert sim.forces_N[0, 0] == pytest.approx(-ft, rel=1e-12)
 
 
-def test_energy_conserved_frictionless_elastic():
+@pytest.mark.parametrize("backend", warp_slow)
+def test_energy_conserved_frictionless_elastic(backend):
     """20 spheres in a box, no friction, damping or gravity: E conserved to 1e-4 over 1e5 steps."""
     rng = np.random.default_rng(7)
     period = 2 * math.pi * math.sqrt(M / 2 / 5e7)
-    sim = _system(dt=period / 200, gravity=(0, 0, 0), friction=0.0, zeta=0.0)
+    sim = _system(backend, dt=period / 200, gravity=(0, 0, 0), friction=0.0, zeta=0.0)
     g = np.arange(3) * 0.3 + 0.2
     X, Y, Z = np.meshgrid(g, g, g, indexing="ij")
     pos = np.stack([X.ravel(), Y.ravel(), Z.ravel()], 1)[:20]
@@ -127,7 +140,8 @@ def test_energy_conserved_frictionless_elastic():
 
 
 @pytest.mark.parametrize("kind", ["plane", "mesh"])
-def test_rolling_resistance_on_a_wall_decelerates_at_five_sevenths_mu_r_g(kind):
+@pytest.mark.parametrize("backend", warp_slow)
+def test_rolling_resistance_on_a_wall_decelerates_at_five_sevenths_mu_r_g(backend, kind):
     """Constant-torque rolling resistance M_r = mu_r R |F_n| on a wall contact.
 
     A sphere rolling without slip loses KE = (1/2)(7/5) m v^2 at the rate M_r omega =
@@ -136,7 +150,8 @@ def test_rolling_resistance_on_a_wall_decelerates_at_five_sevenths_mu_r_g(kind):
     """
     mu_r, v0, g = 0.1, 1.0, 9.81
     sim = DemSystem(DemSettings(dt_s=2e-5, verbose=False, n_threads=1, record_every=100,
-                                rolling=True, steps_per_call=10 ** 6))
+                                rolling=True, steps_per_call=10 ** 6,
+                                **settings_kwargs(backend)))
     sim.add_material(LinearMaterial("rock", RHO, 5e7, 3e7, 0.6, damping_ratio=0.3,
                                     rolling_friction=mu_r))
     z0 = R - M * g / 5e7  # at its static overlap: no bounce
