@@ -31,6 +31,8 @@ exploratory run (settled 1.5 s) gave W = 2.33, 3.66, 4.77 kg/s over the same win
 pair C = 0.632, k = 1.95 (misfit 3.4 %), free fit C = 0.61, k = 1.90. The same test with
 NUMBA_CPU_NAME=generic (no FMA): W = 2.38, 3.38, 4.80 kg/s, best pair C = 0.582, k = 1.80
 (misfit 1.3 %), free fit C = 0.590, k = 1.82.
+
+Runs on both DEM backends (issue 18: numba, and warp on Warp's CPU device), slow on both.
 """
 
 import math
@@ -40,6 +42,8 @@ import pytest
 
 from hislo.dem import DemSettings, DemSystem, LinearMaterial, fill_box
 from hislo.dem.geometry import disc_with_hole_mesh
+
+from dem_backends import BACKENDS, settings_kwargs
 
 RHO, R_MIN, R_MAX = 2500.0, 0.0045, 0.0055
 D_MEAN = R_MIN + R_MAX
@@ -57,8 +61,8 @@ def _material():
                           rolling_friction=0.05)
 
 
-def _settings(**kw):
-    base = dict(dt_s=5e-5, verbose=False, rolling=True, skin_m=0.002, record_every=20,
+def _settings(backend, **kw):
+    base = dict(**settings_kwargs(backend), dt_s=5e-5, verbose=False, rolling=True, skin_m=0.002, record_every=20,
                 steps_per_call=2000, domain_min_m=(-0.1, -0.1, -2.0),
                 domain_max_m=(L + 0.1, L + 0.1, 1.0))
     base.update(kw)
@@ -71,8 +75,8 @@ def _walls(sim):
         sim.add_plane(name, p, n, "beads")
 
 
-def settled_bed(seed=4):
-    sim = DemSystem(_settings(local_damping=0.4))
+def settled_bed(backend="numba", seed=4):
+    sim = DemSystem(_settings(backend, local_damping=0.4))
     sim.add_material(_material())
     pos, rad = fill_box((0, 0, 0), (L, L, 1.0), FILL_KG, RHO, porosity=0.72,
                         radius_range_m=(R_MIN, R_MAX), seed=seed)
@@ -87,9 +91,9 @@ def settled_bed(seed=4):
     return x, sim.radii_m, rho_b, top
 
 
-def discharged_mass(x, r, d_orifice):
+def discharged_mass(x, r, d_orifice, backend="numba"):
     """Times [s] and mass below the orifice [kg] every SAMPLE_S up to T_END_S."""
-    sim = DemSystem(_settings())
+    sim = DemSystem(_settings(backend))
     sim.add_material(_material())
     sim.add_particles(x, r, "beads")
     _walls(sim)
@@ -124,11 +128,12 @@ def best_published_misfit(w, rho_b):
 
 
 @pytest.mark.slow
-def test_beverloo_law_with_published_constants():
-    x, r, rho_b, top = settled_bed()
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_beverloo_law_with_published_constants(backend):
+    x, r, rho_b, top = settled_bed(backend)
     # validity (Mankoc et al. 2007): fill height above about 1.2 silo widths
     assert top > 1.2 * L
-    runs = [discharged_mass(x, r, d) for d in ORIFICES_D]
+    runs = [discharged_mass(x, r, d, backend) for d in ORIFICES_D]
     w = np.array([rate(t, m, T_STEADY_S, T_END_S) for t, m in runs])
     mid = 0.5 * (T_STEADY_S + T_END_S)
     halves = np.array([[rate(t, m, T_STEADY_S, mid), rate(t, m, mid, T_END_S)] for t, m in runs])

@@ -30,15 +30,19 @@ from pathlib import Path
 
 import pytest
 
+from dem_backends import BACKENDS
+
 REF = Path("/work/shared/reference/thesis")
 
 
-@pytest.fixture(scope="module")
-def thesis_runs(tmp_path_factory):
+@pytest.fixture(scope="module", params=BACKENDS)
+def thesis_runs(request, tmp_path_factory):
+    """Both heights on one DEM backend (numba, or warp on Warp's CPU device: issue 18)."""
+    from hislo.dumping import DumpSettings
     from hislo.dumping.reproduce import thesis_dem_tables
 
-    out = tmp_path_factory.mktemp("thesis_dem")
-    files, hist = thesis_dem_tables(out, [7.33, 4.90])
+    out = tmp_path_factory.mktemp(f"thesis_dem_{request.param}")
+    files, hist = thesis_dem_tables(out, [7.33, 4.90], DumpSettings(backend=request.param))
     return out, files, hist
 
 
