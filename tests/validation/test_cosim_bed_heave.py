@@ -29,6 +29,8 @@ import pytest
 from hislo.dem import DemSettings, DemSystem, LinearMaterial
 from hislo.dem.coupled import SpringMountedBody
 
+from dem_backends import warp_slow, settings_kwargs
+
 R_M = 0.02
 KN = 1e5
 
@@ -44,13 +46,15 @@ def box_mesh(lx, ly, lz):
     return v, np.array(f)
 
 
-def heave_run(n_side=6, layers=4, mass_ratio=1.0, heave_hz=3.0, periods=4.2, kick_g=0.2):
+def heave_run(n_side=6, layers=4, mass_ratio=1.0, heave_hz=3.0, periods=4.2, kick_g=0.2,
+              backend="numba"):
     """Settle a bed in the mounted box, then kick the box (velocity ``kick_g`` g / ω);
     returns (times [s], offset from the loaded rest position [m],
     expected f [Hz], bed mass [kg], body)."""
     m_p = 2700.0 * 4.0 / 3.0 * math.pi * R_M ** 3
     dt = math.pi * math.sqrt(m_p / KN) / 30
-    sim = DemSystem(DemSettings(dt_s=dt, verbose=False, n_threads=1))
+    sim = DemSystem(DemSettings(dt_s=dt, verbose=False, n_threads=1,
+                                **settings_kwargs(backend)))
     sim.add_material(LinearMaterial("rock", 2700.0, KN, 0.5 * KN, 0.5, restitution=0.3))
     side = n_side * 2 * R_M * 1.05
     m_bed = m_p * n_side * n_side * layers
@@ -96,12 +100,13 @@ def decay_ratio(u):
 
 
 @pytest.mark.slow
-def test_bed_in_spring_mounted_box_heaves_at_box_plus_bed_frequency(capsys):
-    t, u, f_expected, m_bed, body = heave_run()
+@pytest.mark.parametrize("backend", warp_slow)
+def test_bed_in_spring_mounted_box_heaves_at_box_plus_bed_frequency(capsys, backend):
+    t, u, f_expected, m_bed, body = heave_run(backend=backend)
     f = zero_crossing_frequency_Hz(t, u)
     zeta, peaks = decay_ratio(u)
     with capsys.disabled():
-        print(f"\nbed heave: m_bed {m_bed:.2f} kg, f {f:.4f} Hz (expected {f_expected:.4f} "
+        print(f"\nbed heave ({backend}): m_bed {m_bed:.2f} kg, f {f:.4f} Hz (expected {f_expected:.4f} "
               f"Hz, {f / f_expected - 1:+.2%}), granular damping ratio {zeta:.4f} "
               f"(peaks {np.round(peaks * 1e3, 3).tolist()} mm)")
     assert f == pytest.approx(f_expected, rel=0.02)

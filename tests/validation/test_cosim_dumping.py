@@ -21,6 +21,8 @@ from small_dumping import mini_scenario, mini_settings  # noqa: E402
 
 from hislo.errors import InputError  # noqa: E402
 
+from dem_backends import warp_slow  # noqa: E402
+
 
 def test_two_way_needs_a_coupled_body_and_one_way_refuses_one():
     from hislo.dumping.runner import run_dumping
@@ -32,12 +34,13 @@ def test_two_way_needs_a_coupled_body_and_one_way_refuses_one():
 
 
 @pytest.mark.slow
-def test_two_way_dumping_of_the_small_scenario(tmp_path):
+@pytest.mark.parametrize("backend", warp_slow)
+def test_two_way_dumping_of_the_small_scenario(tmp_path, backend):
     from hislo.dumping.runner import run_dumping
     from hislo.vibration.coupled import truck_body_for
 
     sc = mini_scenario()
-    st = mini_settings(coupling="two-way", n_threads=1, write_vtk=False)
+    st = mini_settings(coupling="two-way", n_threads=1, write_vtk=False, backend=backend)
     body = truck_body_for(sc, st)
     res = run_dumping(sc, st, tmp_path, coupled_body=body)
     assert res.history.meta["coupling"] == "two-way"

@@ -21,6 +21,8 @@ import pytest
 from hislo.dem import DemSettings, DemSystem, LinearMaterial
 from hislo.dem.coupled import SpringMountedBody
 
+from dem_backends import BACKENDS, settings_kwargs
+
 R_M = 0.05
 KN = 1e6
 M_SPHERE = 2700.0 * 4.0 / 3.0 * math.pi * R_M ** 3
@@ -29,8 +31,9 @@ PLATE = (np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], float),
          np.array([[0, 1, 2], [0, 2, 3]]))
 
 
-def _drop(motion, duration_s=0.08):
-    sim = DemSystem(DemSettings(dt_s=DT, verbose=False, n_threads=1))
+def _drop(motion, duration_s=0.08, backend="numba"):
+    sim = DemSystem(DemSettings(dt_s=DT, verbose=False, n_threads=1,
+                                **settings_kwargs(backend)))
     sim.add_material(LinearMaterial("rock", 2700.0, KN, 0.5 * KN, 0.5, restitution=0.5))
     sim.add_mesh("plate", *PLATE, material="rock", motion=motion)
     x = np.array([-0.4, -0.2, 0.0, 0.2, 0.4])
@@ -41,12 +44,13 @@ def _drop(motion, duration_s=0.08):
     return sim
 
 
-def test_rigid_limit_matches_fixed_plate():
-    fixed = _drop(None).tracker("plate")
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_rigid_limit_matches_fixed_plate(backend):
+    fixed = _drop(None, backend=backend).tracker("plate")
     k = 800 * KN
     mass = 50.0
     body = SpringMountedBody(mass, k, 2 * 0.5 * math.sqrt(k * mass))
-    stiff = _drop(body).tracker("plate")
+    stiff = _drop(body, backend=backend).tracker("plate")
     peak = np.abs(fixed.force_N[:, 2]).max()
     assert peak > 5 * M_SPHERE * 9.81  # an impact, not the weight
     diff = np.abs(stiff.force_N[:, 2] - fixed.force_N[:, 2]).max()
@@ -65,10 +69,11 @@ def energy_terms(body: SpringMountedBody):
     return work, energy - energy[0], loss
 
 
-def test_energy_balance_of_the_mounted_plate():
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_energy_balance_of_the_mounted_plate(backend):
     mass, k = 20.0, 2e5
     body = SpringMountedBody(mass, k, 2 * 0.05 * math.sqrt(k * mass), record=True)
-    _drop(body, duration_s=0.15)
+    _drop(body, duration_s=0.15, backend=backend)
     work, d_energy, loss = energy_terms(body)
     scale = np.abs(work).max()
     assert scale > 0.0 and loss[-1] > 0.01 * scale  # the dashpot took a share

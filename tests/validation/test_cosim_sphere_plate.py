@@ -18,6 +18,8 @@ from scipy.optimize import brentq
 from hislo.dem import DemSettings, DemSystem, LinearMaterial
 from hislo.dem.coupled import SpringMountedBody
 
+from dem_backends import BACKENDS, settings_kwargs
+
 R_M = 0.05
 RHO = 2700.0
 KN = 1e6
@@ -78,14 +80,14 @@ def two_mass_impact(m, M, kn, K, v0, t_end):
     return float(v_e), float(max(np.abs(y_contact).max(), np.abs(y_free).max())), t_e
 
 
-def run_dem(M, K, v0, steps_per_contact=100):
-    """Sphere onto the spring-mounted plate in the engine; returns (rebound velocity,
-    largest plate offset, body, system, t_end)."""
+def run_dem(M, K, v0, steps_per_contact=100, backend="numba"):
+    """Sphere onto the spring-mounted plate in the engine (on ``backend``); returns
+    (rebound velocity, largest plate offset, body, system, t_end)."""
     m = RHO * 4.0 / 3.0 * math.pi * R_M ** 3
     tc = math.pi * math.sqrt(m / KN)
     dt = tc / steps_per_contact
     sim = DemSystem(DemSettings(dt_s=dt, gravity_m_s2=(0.0, 0.0, 0.0), verbose=False,
-                                n_threads=1))
+                                n_threads=1, **settings_kwargs(backend)))
     sim.add_material(LinearMaterial("rock", RHO, KN, 0.5 * KN, 0.0, damping_ratio=0.0))
     body = SpringMountedBody(M, K, 0.0, record=True)
     sim.add_mesh("plate", *PLATE, material="rock", motion=body)
@@ -99,11 +101,13 @@ def run_dem(M, K, v0, steps_per_contact=100):
         sim, t_end - gap / v0
 
 
+@pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("mass_ratio, stiffness_ratio", [(10.0, 0.3), (3.0, 0.1), (3.0, 3.0)])
-def test_sphere_on_spring_mounted_plate_matches_two_mass_solution(mass_ratio, stiffness_ratio):
+def test_sphere_on_spring_mounted_plate_matches_two_mass_solution(mass_ratio, stiffness_ratio,
+                                                                  backend):
     m = RHO * 4.0 / 3.0 * math.pi * R_M ** 3
     M, K, v0 = mass_ratio * m, stiffness_ratio * KN, 1.0
-    v_dem, y_dem, body, sim, t_end = run_dem(M, K, v0)
+    v_dem, y_dem, body, sim, t_end = run_dem(M, K, v0, backend=backend)
     v_ref, y_ref, _t_e = two_mass_impact(m, M, KN, K, v0, t_end)
     assert v_ref > 0.0  # a rebound
     assert v_dem == pytest.approx(v_ref, rel=0.01)

@@ -17,13 +17,16 @@ from hislo.dem import DemSettings, DemSystem, LinearMaterial
 from hislo.vibration.coupled import TruckBody
 from hislo.vibration.models import load_model
 
+from dem_backends import BACKENDS, settings_kwargs
+
 PLATE = (np.array([[-4, -3, 0], [4, -3, 0], [4, 3, 0], [-4, 3, 0]], float),
          np.array([[0, 1, 2], [0, 2, 3]]))
 
 
-def drop_on_truck(coupling_dt_s, dt_s=1e-4, duration_s=0.6, motion=True):
+def drop_on_truck(coupling_dt_s, dt_s=1e-4, duration_s=0.6, motion=True, backend="numba"):
     model = load_model("cat-793d")
-    sim = DemSystem(DemSettings(dt_s=dt_s, verbose=False, n_threads=1))
+    sim = DemSystem(DemSettings(dt_s=dt_s, verbose=False, n_threads=1,
+                                **settings_kwargs(backend)))
     sim.add_material(LinearMaterial("rock", 2700.0, 5e7, 3e7, 0.6, damping_ratio=0.0))
     body = TruckBody(model, coupling_dt_s=coupling_dt_s)
     sim.add_mesh("body", *PLATE, material="rock", motion=body if motion else None)
@@ -33,9 +36,10 @@ def drop_on_truck(coupling_dt_s, dt_s=1e-4, duration_s=0.6, motion=True):
     return sim, body
 
 
-def test_halving_the_coupling_interval_changes_seat_rms_below_1_percent():
-    _s1, coarse = drop_on_truck(4e-4)
-    _s2, fine = drop_on_truck(2e-4)
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_halving_the_coupling_interval_changes_seat_rms_below_1_percent(backend):
+    _s1, coarse = drop_on_truck(4e-4, backend=backend)
+    _s2, fine = drop_on_truck(2e-4, backend=backend)
     assert coarse.coupling_steps(1e-4) == 4 and fine.coupling_steps(1e-4) == 2
     a = np.linalg.norm(coarse.response().rms_m_s2("seat"))
     b = np.linalg.norm(fine.response().rms_m_s2("seat"))

@@ -234,7 +234,9 @@ class DemSystem:
         motion : Motion, optional
             :class:`~hislo.dem.motion.Fixed` (default), ``Translation`` or ``Rotation``,
             or a :class:`~hislo.dem.coupled.CoupledMotion` (a body the contact loads
-            move: :class:`~hislo.dem.coupled.SpringMountedBody` ...; numba backend).
+            move: :class:`~hislo.dem.coupled.SpringMountedBody` ...; both backends: the
+            system runs the coupling loop and gives the backend the poses of each
+            interval).
         torque_reference_m : 3 floats, optional
             Point (in the reference pose, it moves with the mesh) about which torques are
             tracked [m]; default the rotation point or the origin.
@@ -717,12 +719,8 @@ class DemSystem:
         return [m for m, mesh in enumerate(self._meshes) if is_coupled(mesh.motion)]
 
     def _start_coupled(self) -> None:
-        """Bind the coupled bodies (start time, reference point, step); numba only."""
+        """Bind the coupled bodies (start time, reference point, step)."""
         coupled = self._coupled_meshes()
-        if coupled and self.settings.backend != "numba":
-            raise InputError("DemSettings.backend", self.settings.backend,
-                             "'numba' for meshes with a coupled motion",
-                             hint="the Warp backend does not run coupled bodies yet")
         t0 = self.time_s
         for m in coupled:
             mesh = self._meshes[m]

@@ -119,9 +119,6 @@ def test_refusals():
     stiff = _system(SpringMountedBody(1e-3, 1e9, 0.0))
     with pytest.raises(InputError, match="stiffness_N_m"):
         stiff.initialise()
-    warp = _system(SpringMountedBody(30.0, 2e5, 0.0), backend="warp")
-    with pytest.raises(InputError, match="numba"):
-        warp.initialise()
     body = SpringMountedBody(30.0, 2e5, 0.0)
     sim = _system(body)
     with pytest.raises(InputError, match="already"):
