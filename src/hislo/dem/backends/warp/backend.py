@@ -70,6 +70,10 @@ class WarpBackend:
     #: "cuda" only (on the CPU device the host routine is the faster: numba threads);
     #: True forces it on the CPU device too (tests), False forces the host routine
     device_rebuild: bool | None = None
+    #: particles per chunk of the tracker-load sums on "cuda" (one thread a chunk: the
+    #: numba backend's 16 chunks would leave a GPU with 16 threads of 6e4 particles each
+    #: at 1e6 particles); on the CPU device the chunks are DemSettings.n_chunks, as on numba
+    gpu_chunk = 1024
 
     def __init__(self):
         self._alias = False
@@ -101,10 +105,12 @@ class WarpBackend:
         if on_device is None:
             on_device = device == "cuda"
         self.rebuilder = rebuild.DeviceRebuild(self) if on_device else None
-        self.n_chunks = settings.n_chunks
         self._rolling = bool(settings.rolling)
         arrays.validate()
         self._n = arrays.n_particles
+        self.n_chunks = settings.n_chunks
+        if device == "cuda":
+            self.n_chunks = max(self.n_chunks, -(-self._n // self.gpu_chunk))
         self._upload(arrays)
 
     def place_meshes(self, arrays, pose_row) -> None:

@@ -202,6 +202,15 @@ def trip(wk: WorkGroup, i: int, code: int, aux: wp.int64):
 
 
 @wp.func
+def running_max(acc: wp.array(dtype=REAL), v: REAL):
+    """acc[0] = max(acc[0], v), the atomic only where v exceeds the value read (on a GPU
+    a million threads' atomics on one address would queue; the maximum is exact in any
+    order)."""
+    if v > acc[0]:
+        wp.atomic_max(acc, 0, v)
+
+
+@wp.func
 def sgn(x: REAL):
     """np.sign for a float: -1, 0 or 1 (NaN stays NaN)."""
     if x > ZERO:
@@ -770,7 +779,7 @@ def move_vertices(me: MeshGroup, wk: WorkGroup):
     dy = me.vert[q, 1] - me.vert_at_rebuild[q, 1]
     dz = me.vert[q, 2] - me.vert_at_rebuild[q, 2]
     wk.vdisp2[q] = dx * dx + dy * dy + dz * dz
-    wp.atomic_max(wk.vmax, 0, wk.vdisp2[q])
+    running_max(wk.vmax, wk.vdisp2[q])
 
 
 @wp.func
@@ -911,7 +920,7 @@ def particle_pass(p: ParticleGroup, pr: PairGroup, wl: WallGroup, me: MeshGroup,
         d1 = xi1 - p.pos_at_rebuild[i, 1]
         d2 = xi2 - p.pos_at_rebuild[i, 2]
         wk.disp2[i] = d0 * d0 + d1 * d1 + d2 * d2
-        wp.atomic_max(wk.dmax, 0, wk.disp2[i])
+        running_max(wk.dmax, wk.disp2[i])
     p.vel[i, 0] = vi0
     p.vel[i, 1] = vi1
     p.vel[i, 2] = vi2
@@ -934,7 +943,7 @@ def kick_drift(p: ParticleGroup, prm: ParamGroup, wk: WorkGroup):
         ddk = p.pos[i, k] - p.pos_at_rebuild[i, k]
         dd2 += ddk * ddk
     wk.disp2[i] = dd2
-    wp.atomic_max(wk.dmax, 0, dd2)
+    running_max(wk.dmax, dd2)
 
 
 @wp.kernel
