@@ -98,8 +98,10 @@ def _device_facts(sim, opts: dict) -> dict:
 
         for key, fn in (("gpu_mem_used_MB", "get_mempool_used_mem_current"),
                         ("gpu_mem_peak_MB", "get_mempool_used_mem_high")):
-            if hasattr(wp, fn):
+            try:
                 out[key] = getattr(wp, fn)(dev) / 1e6
+            except Exception as exc:  # a figure to report, never a reason to lose the line
+                out[key] = f"unavailable: {exc}"
     return out
 
 

@@ -178,3 +178,21 @@ def test_device_rebuild_reads_back_a_few_numbers(on_device):
     sim = _mesh_case("warp", pos, rad)
     sim.initialise()
     assert sim.backend.rebuilder.reads == 10
+
+
+def test_tracker_chunks_of_a_gpu_match_numba(on_device, monkeypatch):
+    """The tracker loads summed in many small chunks (as on "cuda": 1024 particles a
+    chunk; here 8, so 63 chunks of the 500-sphere slump) agree with numba's 16 chunks to
+    rounding (1e-6, as above): another order of the same sums."""
+    monkeypatch.setattr(on_device, "tracker_chunk", 8)
+    pos, rad = _small_bed(500)
+    out = {}
+    for backend in ("numba", "warp"):
+        sim = _slump(backend, pos, rad)
+        sim.initialise()
+        sim.advance(steps=300)
+        out[backend] = sim.tracker("floor").force_N.copy()
+        if backend == "warp":
+            assert sim.backend.n_chunks == 63
+    assert np.all(out["numba"][:, 2] < 0)
+    assert out["warp"] == pytest.approx(out["numba"], rel=1e-6, abs=1e-6)

@@ -70,10 +70,11 @@ class WarpBackend:
     #: "cuda" only (on the CPU device the host routine is the faster: numba threads);
     #: True forces it on the CPU device too (tests), False forces the host routine
     device_rebuild: bool | None = None
-    #: particles per chunk of the tracker-load sums on "cuda" (one thread a chunk: the
-    #: numba backend's 16 chunks would leave a GPU with 16 threads of 6e4 particles each
-    #: at 1e6 particles); on the CPU device the chunks are DemSettings.n_chunks, as on numba
-    gpu_chunk = 1024
+    #: particles per chunk of the tracker-load sums (one thread a chunk), at least
+    #: DemSettings.n_chunks chunks: None = 1024 on "cuda" (numba's 16 chunks would leave a
+    #: GPU 16 threads of 6e4 particles each at 1e6 particles) and numba's n_chunks chunks
+    #: on the CPU device (its order of the sums)
+    tracker_chunk: int | None = None
 
     def __init__(self):
         self._alias = False
@@ -108,9 +109,10 @@ class WarpBackend:
         self._rolling = bool(settings.rolling)
         arrays.validate()
         self._n = arrays.n_particles
+        per = self.tracker_chunk or (1024 if device == "cuda" else None)
         self.n_chunks = settings.n_chunks
-        if device == "cuda":
-            self.n_chunks = max(self.n_chunks, -(-self._n // self.gpu_chunk))
+        if per is not None:
+            self.n_chunks = max(self.n_chunks, -(-self._n // per))
         self._upload(arrays)
 
     def place_meshes(self, arrays, pose_row) -> None:
