@@ -66,3 +66,24 @@ def test_float32_slump_close_to_float64(monkeypatch):
     assert f32 == pytest.approx(f64, rel=0.1)
     assert z32 == pytest.approx(z64, rel=1e-3)
     assert f32 != f64  # float32 arithmetic did run
+
+
+@_cases.needs_warp
+def test_float32_moving_mesh_close_to_float64():
+    """The mesh box with parts and a moving plate in float32 (moving vertices, candidates,
+    de-duplicated mesh contacts): the plate's load within 2 % of float64 (measured at most
+    0.6 %, on the last and smallest sample) and the same number of rebuilds."""
+    pos, rad = _cases._small_bed(300)
+    out = {}
+    for precision in ("float64", "float32"):
+        base = _cases._mesh_case("warp", pos, rad)
+        sim = DemSystem.from_configuration(
+            base.configuration(), base.settings.model_copy(update={"precision": precision}))
+        sim.add_particles(pos, rad, material="rock")
+        sim.initialise()
+        sim.advance(steps=400)
+        out[precision] = (sim.tracker("pusher").force_N[:, 0].copy(), sim.neighbour_rebuilds)
+    (f64, n64), (f32, n32) = out["float64"], out["float32"]
+    assert np.all(f64 < 0)
+    assert n32 == n64 > 2
+    assert f32 == pytest.approx(f64, rel=0.02)
