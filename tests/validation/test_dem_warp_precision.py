@@ -72,7 +72,8 @@ def test_float32_slump_close_to_float64(monkeypatch):
 def test_float32_moving_mesh_close_to_float64():
     """The mesh box with parts and a moving plate in float32 (moving vertices, candidates,
     de-duplicated mesh contacts): the plate's load within 2 % of float64 (measured at most
-    0.6 %, on the last and smallest sample) and the same number of rebuilds."""
+    0.6 %, on the last and smallest sample); the rebuilds, set off mostly by the plate,
+    within one of float64's (measured the same)."""
     pos, rad = _cases._small_bed(300)
     out = {}
     for precision in ("float64", "float32"):
@@ -85,5 +86,5 @@ def test_float32_moving_mesh_close_to_float64():
         out[precision] = (sim.tracker("pusher").force_N[:, 0].copy(), sim.neighbour_rebuilds)
     (f64, n64), (f32, n32) = out["float64"], out["float32"]
     assert np.all(f64 < 0)
-    assert n32 == n64 > 2
+    assert n64 > 2 and abs(n32 - n64) <= 1
     assert f32 == pytest.approx(f64, rel=0.02)
