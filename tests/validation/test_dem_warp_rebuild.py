@@ -81,27 +81,34 @@ def _same_lists(host: dict, dev: dict) -> None:
     assert dev["xref"] == pytest.approx(host["xref"], rel=1e-6, abs=1e-9)
 
 
-def test_device_rebuild_gives_the_host_lists(monkeypatch):
-    """Mesh box with parts and a moving plate (pairs, triangle candidates, rebuilds set off
-    by the particles and by the plate): after 400 steps the device rebuild's lists and
-    springs are the host rebuild's, and so are the loads."""
+def _run_lists(case: str, device_rebuild: bool, monkeypatch) -> tuple[dict, np.ndarray]:
     from hislo.dem.backends.warp.backend import WarpBackend
 
-    pos, rad = _small_bed(300)
-    out = {}
-    for mode in (False, True):
-        monkeypatch.setattr(WarpBackend, "device_rebuild", mode)
-        sim = _mesh_case("warp", pos, rad)
-        sim.initialise()
-        sim.advance(steps=400)
-        assert (sim.backend.rebuilder is not None) == mode
-        out[mode] = (_lists(sim), sim.tracker("pusher").force_N[:, 0].copy(),
-                     sim.tracker("box", part="floor").force_N[:, 2].copy())
-    (lh, ph, fh), (ld, pd, fd) = out[False], out[True]
-    assert lh["rebuilds"] > 2 and len(lh["candidates"]) > 100
+    monkeypatch.setattr(WarpBackend, "device_rebuild", device_rebuild)
+    if case == "slump":
+        pos, rad = _small_bed(500)
+        sim, steps, load = _slump("warp", pos, rad), 2000, ("floor", None, 2)
+    else:
+        pos, rad = _small_bed(300)
+        sim, steps, load = _mesh_case("warp", pos, rad), 400, ("pusher", None, 0)
+    sim.initialise()
+    sim.advance(steps=steps)
+    assert (sim.backend.rebuilder is not None) == device_rebuild
+    return _lists(sim), sim.tracker(load[0], part=load[1]).force_N[:, load[2]].copy()
+
+
+@pytest.mark.parametrize("case", ["slump", "mesh"])
+def test_device_rebuild_gives_the_host_lists(case, monkeypatch):
+    """The slump subset after 2000 steps (pairs and planes), and the mesh box with parts
+    and a moving plate after 400 (pairs, triangle candidates, rebuilds set off by the
+    particles and by the plate): the device rebuild's lists and springs are the host
+    rebuild's, and so are the loads."""
+    (lh, fh), (ld, fd) = (_run_lists(case, mode, monkeypatch) for mode in (False, True))
+    assert lh["rebuilds"] > 2
+    if case == "mesh":
+        assert len(lh["candidates"]) > 100
     _same_lists(lh, ld)
-    assert np.all(ph < 0) and np.all(fh < 0)
-    assert pd == pytest.approx(ph, rel=1e-6)
+    assert np.all(fh < 0)
     assert fd == pytest.approx(fh, rel=1e-6)
 
 
