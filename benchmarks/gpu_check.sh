@@ -10,8 +10,10 @@
 # 2. the GPU and Warp's view of it;
 # 3. the warp validation tests on device cuda (HISLO_TEST_WARP_DEVICE=cuda: against the
 #    numba backend on the CPU, 1e-6 relative; the device rebuild is the default there);
-# 4. benchmarks/dem_scaling.py --backend warp --device cuda at 1e4, 1e5, 1e6 particles in
-#    float64 and float32 (one JSON line a size);
+#    on a fresh machine this stage also compiles the numba kernels (~1 min) and the Warp
+#    kernels for the GPU (float64, the rebuild, float32), cached for the stages after it;
+# 4. benchmarks/dem_scaling.py --backend warp --device cuda at 1e6, 1e5, 1e4 particles,
+#    1000 steps, in float64 and float32 (one JSON line a size);
 # 5. benchmarks/dem_warp_precision.py on cuda (float32 drift on the slump case; the
 #    shipped 500-sphere subset where the shared bed is not there) if time is left.
 # Every stage runs under what is left of HISLO_GPU_CHECK_S (default 480 s); the log also
@@ -72,16 +74,18 @@ stage 60 $PY -c "import warp as wp; wp.init(); print('warp', wp.__version__, 'cu
 
 say "3. warp validation tests on cuda"
 export HISLO_TEST_WARP_DEVICE=cuda
-stage 210 $PY -m pytest -q -p no:cacheprovider --timeout=120 \
+stage 200 $PY -m pytest -q -p no:cacheprovider --timeout=120 \
     tests/validation/test_dem_warp_backend.py tests/validation/test_dem_warp_rebuild.py \
     tests/validation/test_dem_warp_precision.py
 say "tests: exit status $?"
 unset HISLO_TEST_WARP_DEVICE
 
-say "4. scaling on cuda"
+say "4. scaling on cuda (largest first: the issue's figure is at 1e6)"
 for prec in float64 float32; do
-    stage 150 $PY benchmarks/dem_scaling.py --backend warp --device cuda \
-        --particles 1e4,1e5,1e6 --steps 1000 --precision "$prec" --timeout-s 60 |
+    cap=140
+    [ "$prec" = float32 ] && cap=120
+    stage "$cap" $PY benchmarks/dem_scaling.py --backend warp --device cuda \
+        --particles 1e6,1e5,1e4 --steps 1000 --precision "$prec" --timeout-s 90 |
         grep '^{' >>"$JSONL"
 done
 cat "$JSONL"
