@@ -168,10 +168,10 @@ class WarpBackend:
         moving = bool(np.any(arrays.meshes.moving)) and arrays.meshes.vert.shape[0] > 0
         pv = self._array(np.ascontiguousarray(poses, dtype=np.float64)) if moving else None
         wk = self._work
+        dp2 = float(wk["dmax"].numpy()[0]) if n else 0.0
         for s in range(n_steps):
             dm = self._move_meshes(K, pv, s) if moving else 0.0
-            # one-number reads (views on the CPU device, small copies from a GPU)
-            dp = float(np.sqrt(wk["dmax"].numpy()[0])) if n else 0.0
+            dp = float(np.sqrt(dp2))
             if 2.0 * dp > skin or dp + dm > skin:
                 st = self._rebuild(arrays)
                 if st != L.STATUS_OK:
@@ -182,8 +182,13 @@ class WarpBackend:
                       inputs=[tr["load"], tr["max_abs"], tr["max_mag"],
                               self._views["status"]["counters"], every, s + 1,
                               rv["step"], rv["load"], rv["max_abs"], rv["max_mag"]])
-            if wk["tripped"].numpy()[0] != 0:
+            # the one read of a step (a view on the CPU device, two numbers from a GPU):
+            # the largest squared move since the rebuild and the guard flag
+            wp.launch(K.step_flags, dim=1, device=self.dev, inputs=[self.g["wk"], wk["flags"]])
+            flags = wk["flags"].numpy()
+            if flags[1] != 0:
                 return L.STATUS_ERROR
+            dp2 = float(flags[0]) if n else 0.0
         return L.STATUS_OK
 
     def _move_meshes(self, K, pv, s: int) -> float:
@@ -297,7 +302,7 @@ class WarpBackend:
                          "vdisp2": np.zeros(arrays.meshes.vert.shape[0]),
                          "disp2": np.zeros(n), "err": np.zeros((n, 3), np.int64),
                          "dmax": np.zeros(1), "vmax": np.zeros(1),
-                         "tripped": np.zeros(1, np.int32),
+                         "tripped": np.zeros(1, np.int32), "flags": np.zeros(2),
                          "new_wall": np.full((n, maxw), -1, np.int32),
                          "new_point": np.zeros((n, maxw, 3)),
                          "new_spring": np.zeros((n, maxw, 3)),

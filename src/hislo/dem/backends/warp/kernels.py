@@ -947,6 +947,14 @@ def kick_drift(p: ParticleGroup, prm: ParamGroup, wk: WorkGroup):
 
 
 @wp.kernel
+def step_flags(wk: WorkGroup, out: wp.array(dtype=REAL)):
+    """out = (largest squared move since the rebuild [m^2], 1 if a guard tripped): what
+    the host reads after a step, in one copy."""
+    out[0] = wk.dmax[0]
+    out[1] = REAL(wk.tripped[0])
+
+
+@wp.kernel
 def chunk_walls(wk: WorkGroup):
     """Per particle chunk c, wall_load[c, s] = -(sum of its contact loads on slot s), in
     particle then contact order (the numba backend's chunk buffers; one thread a chunk)."""
