@@ -178,13 +178,28 @@ def test_device_rebuild_grows_short_lists(on_device, monkeypatch):
     assert out["warp"][1] == pytest.approx(out["numba"][1], rel=1e-6)
 
 
-def test_device_rebuild_reads_back_a_few_numbers(on_device):
-    """Between the rebuild's kernels only the bounds (7), the triangle-item count and the
-    two list sizes come back to the host: ten numbers a rebuild, whatever the size."""
+@pytest.mark.parametrize("case,numbers", [("slump", 8), ("mesh", 10)])
+def test_device_rebuild_reads_back_a_few_numbers(on_device, monkeypatch, case, numbers):
+    """With separate device copies (the GPU's path), a rebuild copies back to the host the
+    bounds (7 numbers), the triangle-item count (meshes only) and the two list sizes, and
+    nothing per particle (every ``wp.array.numpy`` call of one rebuild counted)."""
+    import warp as wp
+
+    monkeypatch.setattr(on_device, "copies_on_cpu", True)
     pos, rad = _small_bed(200)
-    sim = _mesh_case("warp", pos, rad)
+    sim = _slump("warp", pos, rad) if case == "slump" else _mesh_case("warp", pos, rad)
     sim.initialise()
-    assert sim.backend.rebuilder.reads == 10
+    copied = []
+    to_host = wp.array.numpy
+
+    def counted(self):
+        out = to_host(self)
+        copied.append(out.size)
+        return out
+
+    monkeypatch.setattr(wp.array, "numpy", counted)
+    sim.backend._rebuild(sim.a)
+    assert sum(copied) == numbers == sim.backend.rebuilder.reads
 
 
 def test_tracker_chunks_of_a_gpu_match_numba(on_device, monkeypatch):

@@ -21,7 +21,7 @@ for step, so that the lists are the host routine's, entry for entry:
    the new order (:func:`gather_real` ...), the rebuild references, the reverse pair index
    (a stable radix sort of (j, k)).
 
-A rebuild so reads back ten numbers (nine without meshes); between rebuilds nothing but
+A rebuild so reads back ten numbers (eight without meshes); between rebuilds nothing but
 the trigger's scalars leaves the device. The kernels take the float type ``REAL`` of the
 kernel module (:mod:`.kernels`) they are loaded with (float64, or float32:
 :mod:`.modules`).
