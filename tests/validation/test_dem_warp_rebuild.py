@@ -218,3 +218,35 @@ def test_tracker_chunks_of_a_gpu_match_numba(on_device, monkeypatch):
             assert sim.backend.n_chunks == 63
     assert np.all(out["numba"][:, 2] < 0)
     assert out["warp"] == pytest.approx(out["numba"], rel=1e-6, abs=1e-6)
+
+
+def test_a_step_copies_back_two_numbers(on_device, monkeypatch):
+    """With separate device copies (the GPU's path) and the device rebuild, an ``advance``
+    copies back per step one array of two numbers (largest move, guard flag) and per
+    rebuild two arrays (bounds, pair-list size); the rest (the first move, the groups the
+    system reads at the end) is the same for 150 steps as for 50."""
+    import warp as wp
+
+    monkeypatch.setattr(on_device, "copies_on_cpu", True)
+    pos, rad = _small_bed(200)
+    sim = _slump("warp", pos, rad)
+    sim.initialise()
+    to_host = wp.array.numpy
+    copied = []
+
+    def counted(self):
+        out = to_host(self)
+        copied.append((self is sim.backend._work["flags"], out.size))
+        return out
+
+    monkeypatch.setattr(wp.array, "numpy", counted)
+    others, rebuilds = [], []
+    for steps in (50, 150):
+        copied.clear()
+        before = sim.neighbour_rebuilds
+        sim.advance(steps=steps)
+        flags = [size for is_flags, size in copied if is_flags]
+        assert flags == [2] * steps
+        others.append(len(copied) - steps)
+        rebuilds.append(sim.neighbour_rebuilds - before)
+    assert others[1] - others[0] == 2 * (rebuilds[1] - rebuilds[0])
