@@ -1,4 +1,4 @@
-"""Neighbour-list rebuild on the Warp device (:func:`rebuild_on_device`).
+"""Neighbour-list rebuild on the Warp device (:class:`DeviceRebuild`).
 
 The device counterpart of :func:`hislo.dem.backends.numba_cpu.neighbours.rebuild`, step
 for step, so that the lists are the host routine's, entry for entry:
@@ -12,8 +12,9 @@ for step, so that the lists are the host routine's, entry for entry:
    sort) and the cell starts by a count and an exclusive scan;
 3. the half pair list within the skin (:func:`scan_pairs`: own cell after i, then the
    13-cell half stencil in the host's order), counted, scanned, filled;
-4. the particle-triangle candidates (:func:`tri_ranges`, :func:`tri_items`, a stable
-   radix sort by cell, :func:`scan_candidates`), counted, scanned, filled;
+4. the particle-triangle candidates (:func:`tri_ranges`, the number of (cell, triangle)
+   items read back, :func:`tri_items`, a stable radix sort by cell,
+   :func:`scan_candidates`), counted, scanned, filled;
 5. the two list sizes read back (two numbers); lists that are too short are enlarged on
    the host (:func:`hislo.dem.backends.arrays.grow_to_requested`) and re-uploaded;
 6. the tangential history of every pair carried over from the old list
@@ -325,9 +326,9 @@ def half_stencil() -> np.ndarray:
 def grid(lohi: np.ndarray, skin: float, n: int) -> tuple[float, tuple[int, int, int]]:
     """Cell size [m] and cell counts from the bounds (host ``_grid``: 2 r_max + skin,
     times 1.25 until at most 4 n + 64 cells)."""
-    lo, hi, rmax = (float(v) for v in lohi[:3]), (float(v) for v in lohi[3:6]), lohi[6]
-    lo, hi = list(lo), list(hi)
-    cs = 2.0 * max(float(rmax), 0.0) + skin
+    lo = [float(v) for v in lohi[:3]]
+    hi = [float(v) for v in lohi[3:6]]
+    cs = 2.0 * max(float(lohi[6]), 0.0) + skin
     while True:
         dims = tuple(int((hi[d] - lo[d]) / cs) + 1 for d in range(3))
         if dims[0] * dims[1] * dims[2] <= 4 * n + 64:
