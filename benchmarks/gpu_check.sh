@@ -69,12 +69,15 @@ if ! $PY -c "import hislo, warp" 2>&1 | tee -a "$LOG"; then
 fi
 
 say "2. device"
-nvidia-smi -L 2>&1 | tee -a "$LOG"
+nvidia-smi --query-gpu=name,memory.total,driver_version,clocks.max.sm --format=csv 2>&1 |
+    tee -a "$LOG"
 stage 60 $PY -c "import warp as wp; wp.init(); print('warp', wp.__version__, 'cuda:', wp.is_cuda_available(), [str(d) for d in wp.get_cuda_devices()])"
 
 say "3. warp validation tests on cuda"
 export HISLO_TEST_WARP_DEVICE=cuda
-stage 200 $PY -m pytest -q -p no:cacheprovider --timeout=120 \
+PER_TEST=()
+$PY -c "import pytest_timeout" 2>/dev/null && PER_TEST=(--timeout=120)
+stage 200 $PY -m pytest -q -p no:cacheprovider "${PER_TEST[@]}" \
     tests/validation/test_dem_warp_backend.py tests/validation/test_dem_warp_rebuild.py \
     tests/validation/test_dem_warp_precision.py
 say "tests: exit status $?"
