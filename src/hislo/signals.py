@@ -207,6 +207,25 @@ class Response:
     def points(self) -> tuple[str, ...]:
         return tuple(self.accel_m_s2)
 
+    def continued(self, time_s: np.ndarray, tail_time_s: np.ndarray,
+                  tail_accel_m_s2: dict[str, np.ndarray], meta: dict | None = None) -> "Response":
+        """This response continued on the longer grid ``time_s`` (whose first samples are
+        this response's ``time_s``), from tail samples taken after its end.
+
+        The new samples are interpolated linearly between this response's last sample and
+        the tail samples (``tail_time_s`` (m,) [s], ``tail_accel_m_s2``: point to (m, 3)
+        [m/s^2], every point of this response). ``meta`` replaces the metadata (default:
+        a copy of this response's)."""
+        new_t = np.asarray(time_s, float)[self.time_s.size:]
+        tt = np.concatenate([self.time_s[-1:], np.asarray(tail_time_s, float)])
+        acc = {}
+        for p, a in self.accel_m_s2.items():
+            aa = np.vstack([a[-1:], np.asarray(tail_accel_m_s2[p], float).reshape(-1, 3)])
+            ext = np.column_stack([np.interp(new_t, tt, aa[:, k]) for k in range(3)])
+            acc[p] = np.vstack([a, ext])
+        return Response(np.asarray(time_s, float), acc, self.model, self.dof_labels,
+                        self.provenance, dict(self.meta) if meta is None else meta)
+
     def rms_m_s2(self, point: str, t0: float | None = None, t1: float | None = None) -> np.ndarray:
         """Unweighted r.m.s. of x, y, z at ``point`` over [t0, t1] [m/s^2], shape (3,)."""
         mask = np.ones(self.time_s.size, bool)

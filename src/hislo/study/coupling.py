@@ -196,16 +196,8 @@ class _HeldTail:
             self.body.update(self.t_sys, self.wrench[:3], self.wrench[3:])
         rec = self.body.response()
         keep = rec.time_s > self.t0_sys + 1e-12
-        n = response.time_s.size
-        new_t = time_s[n:]
-        acc = {}
-        for p, a in response.accel_m_s2.items():
-            tt = np.concatenate([[response.time_s[-1]], rec.time_s[keep] + self.offset])
-            aa = np.vstack([a[-1:], rec.accel_m_s2[p][keep]])
-            ext = np.column_stack([np.interp(new_t, tt, aa[:, k]) for k in range(3)])
-            acc[p] = np.vstack([a, ext])
-        return Response(time_s, acc, response.model, response.dof_labels,
-                        response.provenance, dict(response.meta))
+        return response.continued(time_s, rec.time_s[keep] + self.offset,
+                                  {p: rec.accel_m_s2[p][keep] for p in response.points})
 
 
 # -- one-way against two-way (hislo reproduce thesis --coupling) ------------------------

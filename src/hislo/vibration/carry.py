@@ -110,8 +110,6 @@ class CarriedTail:
 
     def extend(self, response, time_s: np.ndarray):
         """``response`` (on a grid that ``time_s`` extends) continued on ``time_s``."""
-        from hislo.signals import Response
-
         need = float(time_s[-1]) - self.t_end_s - self.carried_s
         if need > 0:
             h = self.body.interval_s
@@ -120,13 +118,6 @@ class CarriedTail:
             for p in self._acc:
                 self._acc[p].append(part.accel_m_s2[p])
             self.carried_s += float(part.time_s[-1]) if part.time_s.size else 0.0
-        n = response.time_s.size
-        new_t = time_s[n:]
-        tt = np.concatenate([[response.time_s[-1]], *self._t])
-        acc = {}
-        for p, a in response.accel_m_s2.items():
-            aa = np.vstack([a[-1:], *self._acc[p]])
-            ext = np.column_stack([np.interp(new_t, tt, aa[:, k]) for k in range(3)])
-            acc[p] = np.vstack([a, ext])
-        return Response(time_s, acc, response.model, response.dof_labels,
-                        response.provenance, {**response.meta, "tail_carried_at_rest": True})
+        tail_acc = {p: np.vstack([np.empty((0, 3)), *self._acc[p]]) for p in response.points}
+        return response.continued(time_s, np.concatenate([np.empty(0), *self._t]), tail_acc,
+                                  {**response.meta, "tail_carried_at_rest": True})
