@@ -157,3 +157,15 @@ def test_progress_and_callback_stop():
 
     sim.advance(steps=100, progress=True, callback=cb, callback_every=10)
     assert seen == [10, 20, 30] and sim.step == 30
+
+
+def test_numba_refuses_float32_that_bypassed_validation():
+    """precision='float32' is the warp backend's; settings copied without validation
+    (model_copy, as a resumed checkpoint's may be) are refused when numba prepares."""
+    s = DemSettings(dt_s=1e-5, verbose=False).model_copy(update={"precision": "float32"})
+    sim = DemSystem(s)
+    sim.add_material(rock())
+    sim.add_particles(np.array([[0.0, 0.0, 0.5], [0.5, 0.0, 0.5]]), np.array([0.1, 0.1]),
+                      "rock")
+    with pytest.raises(InputError, match=r"DemSettings.precision.*float64.*numba"):
+        sim.initialise()

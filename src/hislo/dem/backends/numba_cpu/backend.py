@@ -31,7 +31,16 @@ class NumbaBackend:
 
     def prepare(self, arrays, settings) -> None:
         """Thread set-up (bounded spinning, thread count per call: threads.py), the
-        per-chunk work space, and a check of every array against the declared table."""
+        per-chunk work space, and a check of every array against the declared table.
+        Refuses settings this backend cannot honour (a float32 precision, which only the
+        warp backend has: settings copied without validation, e.g. ``model_copy``,
+        reach here unchecked)."""
+        if getattr(settings, "precision", "float64") != "float64":
+            from hislo.errors import InputError
+
+            raise InputError("DemSettings.precision", settings.precision,
+                             "'float64' on the numba backend",
+                             hint="precision='float32' needs backend='warp'")
         configure_openmp(settings.thread_wait)
         import numba
 
