@@ -13,7 +13,7 @@ the default flags, 2155 N when numba compiles for a generic x86-64 target; walls
 or pushed down accordingly), so any rounding difference can change it (issue 11.3).
 
 Runs on both DEM backends (issue 18); the warp case (Warp's CPU device, one thread) is
-slow: 125 s against 21 s on numba (2-core AMD EPYC, shared, 2026-12-17).
+slow: 101 s of CPU against about 20 s on numba (2-core AMD EPYC, 2026-12-17).
 """
 
 import numpy as np

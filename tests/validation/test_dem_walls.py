@@ -9,8 +9,9 @@ velocity Verlet conserves energy of a conservative system.
 Every test runs on both DEM backends (numba, and warp on Warp's CPU device: issue 18). The
 warp case of the long runs (rolling across the mesh, 30,000 steps; energy, 10^5 steps;
 rolling resistance, 85,000 steps a kind) is marked slow: Warp launches its kernels from
-Python at every step, about 0.5 ms a step for one sphere on the CPU device, so these took
-35-60 s against 0.3-1.6 s on numba (2-core AMD EPYC, 2026-12-17).
+Python at every step, 0.3-0.6 ms of CPU a step for 1-20 spheres on the CPU device, so
+these took 18, 59 and 24-26 s of CPU against 0.3, 1.6 and 1.0-1.2 s on numba (2-core AMD
+EPYC, 2026-12-17).
 """
 
 import math
