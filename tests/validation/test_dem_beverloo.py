@@ -33,6 +33,9 @@ NUMBA_CPU_NAME=generic (no FMA): W = 2.38, 3.38, 4.80 kg/s, best pair C = 0.582,
 (misfit 1.3 %), free fit C = 0.590, k = 1.82.
 
 Runs on both DEM backends (issue 18: numba, and warp on Warp's CPU device), slow on both.
+The warp case (2026-12-17, same machine, load about 3, seed 4): W = 2.34, 3.51, 4.84 kg/s,
+rho_b = 1349 kg/m3, best published pair C = 0.647, k = 2.05 (largest misfit 1.0 %), free
+fit C = 0.646, k = 2.05; 558 s of CPU (one thread), 9.1 min wall.
 """
 
 import math
