@@ -21,7 +21,15 @@ from small_dumping import mini_scenario, mini_settings  # noqa: E402
 
 from hislo.errors import InputError  # noqa: E402
 
-from dem_backends import warp_slow  # noqa: E402
+from dem_backends import HAS_WARP  # noqa: E402
+
+# warp: slow too, with a longer timeout than the suite's 900 s: Warp's CPU device runs one
+# thread, launch-bound at ~500 spheres (measured 2026-12-17, 2-vCPU AMD EPYC: 61 s warm,
+# 152 s with the kernels compiling beside another process; numba 28 s); a busy machine
+# can take several times that
+BACKENDS_LONG = ["numba", pytest.param("warp", id="warp", marks=[
+    pytest.mark.skipif(not HAS_WARP, reason="warp-lang is not installed"),
+    pytest.mark.timeout(3600)])]
 
 
 def test_two_way_needs_a_coupled_body_and_one_way_refuses_one():
@@ -34,7 +42,7 @@ def test_two_way_needs_a_coupled_body_and_one_way_refuses_one():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("backend", warp_slow)
+@pytest.mark.parametrize("backend", BACKENDS_LONG)
 def test_two_way_dumping_of_the_small_scenario(tmp_path, backend):
     from hislo.dumping.runner import run_dumping
     from hislo.vibration.coupled import truck_body_for
