@@ -13,10 +13,47 @@ from hislo.study.sweep import run_sweep
 pytest.importorskip("distributed")
 
 
-def _comparable(table: dict) -> dict:
-    """NaN -> None so that tables compare equal cell by cell (NaN != NaN)."""
-    return {k: [None if isinstance(v, float) and math.isnan(v) else v for v in col]
-            for k, col in table.items()}
+# Every executor runs a case with single-threaded BLAS (study.executors.run_case), so the
+# tables agree to the last bits as a rule; but a fresh worker process can still round one
+# figure in its last bit differently from the parent (seen once in CI, 2026-12-17: the
+# dask table's loading_a_w_x_m_s2 0.8967782655041637 against 0.8967782655041636, not
+# reproduced since). The tables must hold under any rounding: floats to 1e-12 relative,
+# everything else exactly.
+RTOL = 1e-12
+
+
+def _comparable(table: dict, expected: bool = False) -> dict:
+    """NaN -> None so that tables compare cell by cell (NaN != NaN); the floats of the
+    ``expected`` table as pytest.approx (RTOL)."""
+    def cell(v):
+        if isinstance(v, float):
+            if math.isnan(v):
+                return None
+            return pytest.approx(v, rel=RTOL, abs=1e-300) if expected else v
+        return v
+    return {k: [cell(v) for v in col] for k, col in table.items()}
+
+
+def _csv_cells(path, expected: bool = False) -> list[list]:
+    """The CSV's cells, numbers as floats (those of the ``expected`` file as
+    pytest.approx, RTOL) and the rest as text."""
+    import csv
+
+    rows = []
+    for row in csv.reader(path.read_text().splitlines()):
+        cells = []
+        for c in row:
+            try:
+                x = float(c)
+            except ValueError:
+                cells.append(c)
+                continue
+            if math.isnan(x):
+                cells.append(None)
+            else:
+                cells.append(pytest.approx(x, rel=RTOL, abs=1e-300) if expected else x)
+        rows.append(cells)
+    return rows
 
 
 def _upto() -> str:
@@ -35,11 +72,11 @@ def test_same_table_from_every_executor(tmp_path):
                         progress=False)
         assert res.computed == 6
         tables[ex] = pq.read_table(tmp_path / ex / "results.parquet").to_pydict()
-        assert (tmp_path / ex / "results.csv").read_text() == \
-            (tmp_path / "serial" / "results.csv").read_text()
+        assert _csv_cells(tmp_path / ex / "results.csv") == \
+            _csv_cells(tmp_path / "serial" / "results.csv", expected=True)
     assert tables["serial"]["status"] == ["ok"] * 4 + ["invalid"] * 2  # 4.5 m < 5.3913 m
-    assert _comparable(tables["processes"]) == _comparable(tables["serial"])
-    assert _comparable(tables["dask"]) == _comparable(tables["serial"])
+    assert _comparable(tables["processes"]) == _comparable(tables["serial"], expected=True)
+    assert _comparable(tables["dask"]) == _comparable(tables["serial"], expected=True)
 
 
 def test_cli_sweep_with_dask_writes_csv_and_parquet(tmp_path):
@@ -70,4 +107,4 @@ def test_existing_dask_scheduler_is_used_and_left_running(tmp_path):
         with Client(cluster) as client:  # hislo closed its client, not the cluster
             assert len(client.scheduler_info()["workers"]) == 1
     serial = run_sweep(sp, default_scenario(), settings, progress=False)
-    assert _comparable(serial.columns) == _comparable(res.columns)
+    assert _comparable(res.columns) == _comparable(serial.columns, expected=True)

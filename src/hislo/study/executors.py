@@ -153,7 +153,9 @@ def run_case(fn: Callable[[Any], Any], payload: Any) -> Outcome:
     The case runs with single-threaded BLAS/OpenMP (threadpoolctl) in every executor: a
     matrix product summed by 2 threads differs in the last bits from one summed by 1, and
     dask's workers are single-threaded by default, so this is what makes the tables of
-    the serial, processes and dask executors identical bit for bit (and it avoids
+    the serial, processes and dask executors identical, as a rule bit for bit (once, in
+    CI, a fresh dask worker rounded one figure in its last bit otherwise; docs/study.md)
+    (and it avoids
     oversubscribing the cores when several workers run).
     """
     t0 = time.perf_counter()
