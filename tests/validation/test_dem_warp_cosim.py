@@ -185,3 +185,54 @@ def test_coupled_checkpoint_moves_between_backends(tmp_path):
         fb, fr = b.tracker("box").force_N, ref.tracker("box").force_N
         assert fb.shape == fr.shape
         assert _rel(fb, fr, np.abs(fr).max()) < RTOL
+
+
+@pytest.mark.parametrize("device_rebuild", [False, True])
+def test_coupled_run_keeps_the_state_on_the_device_between_intervals(monkeypatch,
+                                                                     device_rebuild):
+    """The copies a GPU would make (``copies_on_cpu``: separate device arrays on Warp's
+    CPU device): inside the coupling loop (``Backend.resident``) a run copies in only the
+    status and back only the trackers and the status; the whole state comes back once
+    at the end of each ``advance`` call (and before a rebuild on the host). The run is
+    the one without separate copies, exactly: the same kernels on the same numbers."""
+    from hislo.dem.backends.warp.backend import STATE_GROUPS, WarpBackend
+
+    monkeypatch.setattr(WarpBackend, "device_rebuild", device_rebuild)
+    ref, ref_body = bed_in_mounted_box("warp", coupling_steps=1)
+    ref.initialise()
+    ref.advance(steps=600, callback_every=300)
+    assert ref.backend._alias
+
+    monkeypatch.setattr(WarpBackend, "copies_on_cpu", True)
+    copies = {"in": [], "out": []}
+    to_host, to_device = WarpBackend._to_host, WarpBackend._to_device
+
+    def spy_host(self, arrays, groups):
+        copies["out"].append(tuple(groups))
+        return to_host(self, arrays, groups)
+
+    def spy_device(self, arrays, groups):
+        copies["in"].append(tuple(groups))
+        return to_device(self, arrays, groups)
+
+    monkeypatch.setattr(WarpBackend, "_to_host", spy_host)
+    monkeypatch.setattr(WarpBackend, "_to_device", spy_device)
+    sim, body = bed_in_mounted_box("warp", coupling_steps=1)
+    sim.initialise()
+    assert not sim.backend._alias
+    for c in copies.values():
+        c.clear()
+    sim.advance(steps=600, callback_every=300)  # two calls of 300 one-step intervals
+    whole_in = [g for g in copies["in"] if g == STATE_GROUPS]
+    whole_out = [g for g in copies["out"] if g == STATE_GROUPS]
+    assert len(whole_in) == 2  # the first interval of each call
+    assert len(whole_out) == 2  # leaving the loop of each call
+    assert copies["in"].count(("status",)) == 598
+    assert copies["out"].count(("trackers", "status")) == 600
+    assert not sim.backend._stale
+    # the same run as with no copies, to the last bit
+    assert sim.neighbour_rebuilds == ref.neighbour_rebuilds > 1
+    assert body.displacement_m == ref_body.displacement_m
+    assert np.array_equal(sim.positions_m, ref.positions_m)
+    assert np.array_equal(sim.tracker("box").force_N, ref.tracker("box").force_N)
+    assert np.array_equal(body.history()["force_N"], ref_body.history()["force_N"])

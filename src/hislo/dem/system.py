@@ -8,6 +8,7 @@ tracker records. Public arrays are always in the order particles were added.
 
 from __future__ import annotations
 
+from contextlib import nullcontext
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -691,19 +692,23 @@ class DemSystem:
         base = self.mesh_poses(times, skip_coupled=True)
         coupled = list(self._coupling_left)
         done = 0
-        while done < n_steps:
-            k = min(n_steps - done, min(self._coupling_left.values()))
-            poses = base[done:done + k].copy()
-            for m in coupled:
-                poses[:, m] = self._meshes[m].motion.poses(times[done:done + k])
-            self._run_prescribed(k, poses=poses)
-            done += k
-            due = []
-            for m in self._coupling_left:
-                self._coupling_left[m] -= k
-                if self._coupling_left[m] == 0:
-                    due.append(m)
-            self._couple(due)
+        # between the intervals only the trackers and the status are read: a device
+        # backend keeps the rest on its device until the call ends (Backend.resident)
+        hold = getattr(self.backend, "resident", None)
+        with hold(self.a) if hold is not None else nullcontext():
+            while done < n_steps:
+                k = min(n_steps - done, min(self._coupling_left.values()))
+                poses = base[done:done + k].copy()
+                for m in coupled:
+                    poses[:, m] = self._meshes[m].motion.poses(times[done:done + k])
+                self._run_prescribed(k, poses=poses)
+                done += k
+                due = []
+                for m in self._coupling_left:
+                    self._coupling_left[m] -= k
+                    if self._coupling_left[m] == 0:
+                        due.append(m)
+                self._couple(due)
 
     def _couple(self, meshes: list[int]) -> None:
         """Give the coupled bodies of ``meshes`` the current contact load of their mesh

@@ -4,8 +4,9 @@ A backend advances the declared engine arrays a :class:`~hislo.dem.system.DemSys
 builds (``system.a``, an :class:`~hislo.dem.backends.arrays.EngineArrays`: shapes, dtypes
 and units in :data:`~hislo.dem.backends.arrays.FIELDS`). It implements :class:`Backend`.
 The physics API never sees which backend runs; a GPU backend (NVIDIA Warp) implements the
-same three methods on device copies of the same groups and copies back, at the end of
-``run``, what the system reads (particles, trackers, status, mesh vertices).
+same methods on device copies of the same groups and copies back, at the end of
+``run``, what the system reads (particles, trackers, status, mesh vertices), or only the
+trackers and the status between the runs of a coupling loop (:meth:`Backend.resident`).
 """
 
 from __future__ import annotations
@@ -41,6 +42,14 @@ class Backend(Protocol):
     def place_meshes(self, arrays: EngineArrays, pose_row) -> None:
         """Put the moving meshes at the pose rows ``pose_row`` (n_mesh, 21): vertices,
         poses and tracker torque points (a motion replaced between runs)."""
+
+    def resident(self, arrays: EngineArrays):
+        """Optional: a context manager inside which consecutive ``run`` calls may keep
+        the state on the backend's device and copy back only the trackers and the
+        status (the system's coupling loop reads nothing else between its intervals);
+        on leaving it the engine arrays hold the state again. A backend whose runs work
+        on the engine arrays themselves returns a context that does nothing; the system
+        treats a backend without this method the same way."""
 
 
 def _numba():

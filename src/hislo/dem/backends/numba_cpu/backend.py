@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from contextlib import nullcontext
 
 import numpy as np
 
@@ -67,6 +68,10 @@ class NumbaBackend:
         from hislo.dem.backends.numba_cpu.integration import apply_poses
 
         apply_poses(np.ascontiguousarray(pose_row), arrays.meshes, arrays.trackers)
+
+    def resident(self, arrays):
+        """Nothing to hold: the kernels work on the engine arrays themselves."""
+        return nullcontext()
 
     def run(self, arrays, poses: np.ndarray, n_steps: int, setup: bool, log) -> tuple[int, int]:
         """Advance ``n_steps`` (or only evaluate the forces: ``setup``); tracker samples

@@ -15,6 +15,8 @@ backend-neutral. A feature the backend lacks raises :class:`~hislo.errors.InputE
 
 from __future__ import annotations
 
+from contextlib import contextmanager
+
 import numpy as np
 
 from hislo.dem.backends import layout as L
@@ -22,6 +24,11 @@ from hislo.dem.backends.arrays import allocate, grow_to_requested
 from hislo.errors import InputError
 
 _NOT_YET = "the warp backend does not support it yet; use backend='numba'"
+
+#: the groups the kernels change: copied to the device before a run and back after it
+#: (between the runs of a coupling loop only trackers and status: WarpBackend.resident)
+STATE_GROUPS = ("particles", "wall_slots", "pairs", "candidates", "meshes", "trackers",
+                "status")
 
 
 def _refuse(field: str, value, allowed: str) -> None:
@@ -87,11 +94,14 @@ class WarpBackend:
         self.K = None
         self.rebuilder = None
         self.precision = "float64"
+        self._resident = False
+        self._stale = False  # the device holds state the engine arrays do not have yet
 
     # ------------------------------------------------------------------ interface
     def prepare(self, arrays, settings) -> None:
         """Check the features, initialise Warp on ``settings.device``, make device views
         of the engine groups and the per-particle work space."""
+        self._sync(arrays)
         unsupported(arrays, settings)
         device = getattr(settings, "device", "cpu")  # settings pickled before the field
         self.precision = getattr(settings, "precision", "float64")
@@ -120,9 +130,34 @@ class WarpBackend:
         points (on the host arrays, the shared routine; copied to a GPU if prepared)."""
         from hislo.dem.backends.numba_cpu.integration import apply_poses
 
+        self._sync(arrays)
         apply_poses(np.ascontiguousarray(pose_row), arrays.meshes, arrays.trackers)
         if self._views:
             self._to_device(arrays, ("meshes", "trackers"))
+
+    @contextmanager
+    def resident(self, arrays):
+        """Keep the state on the device between the runs inside this context (a GPU, or
+        ``copies_on_cpu``): each run copies in only the status and copies back only the
+        trackers and the status, what the system's coupling loop reads between its
+        intervals; the rest is copied back on leaving (or at a guard trip). Without it a
+        coupled run with one-step intervals would copy every group both ways at every
+        step. On the CPU device the arrays are the engine arrays: nothing to hold."""
+        if self._alias or self._resident:
+            yield
+            return
+        self._resident = True
+        try:
+            yield
+        finally:
+            self._resident = False
+            self._sync(arrays)
+
+    def _sync(self, arrays) -> None:
+        """Bring the engine arrays up to the device's state if they are behind it."""
+        if self._stale:
+            self._to_host(arrays, STATE_GROUPS)
+            self._stale = False
 
     def run(self, arrays, poses, n_steps: int, setup: bool, log) -> tuple[int, int]:
         """Advance ``n_steps`` velocity-Verlet steps (or only evaluate forces: ``setup``);
@@ -135,19 +170,27 @@ class WarpBackend:
         istat[L.IS_STEPS_DONE] = 0
         istat[L.IS_REC_COUNT] = 0
         # the host arrays are the state between runs (the system may change them, or put
-        # new arrays into a group: then new views)
-        if any(self._host.get(g) is not getattr(arrays, g) for g in self._host):
+        # new arrays into a group: then new views), except inside `resident`, where the
+        # device keeps the state and the host resets only the status counters
+        replaced = [g for g in self._host if self._host[g] is not getattr(arrays, g)]
+        if replaced:
+            if self._stale:
+                self._to_host(arrays, [g for g in STATE_GROUPS if g not in replaced])
+                self._stale = False
             self._upload(arrays)
-        moved = ("particles", "wall_slots", "pairs", "candidates", "meshes", "trackers",
-                 "status")
-        self._to_device(arrays, moved)
+        self._to_device(arrays, ("status",) if self._stale else STATE_GROUPS)
         rv = self._records(rec)
         status = self._rebuild(arrays) if setup else self._loop(arrays, K, poses, n_steps, rv)
         if setup:
             self._forces(K, False, False, False)
             self._reduce(K)
             status = L.STATUS_ERROR if self._first_error(arrays) else status
-        self._to_host(arrays, moved)
+        if self._resident and status != L.STATUS_ERROR:
+            self._to_host(arrays, ("trackers", "status"))
+            self._stale = True
+        else:
+            self._to_host(arrays, STATE_GROUPS)
+            self._stale = False
         self._records_to_host(rec, rv)
         if status == L.STATUS_ERROR:
             self._first_error(arrays)
