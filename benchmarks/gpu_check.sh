@@ -9,13 +9,16 @@
 #    `pip install -e '.[test,gpu]'` from this checkout (needs a package index);
 # 2. the GPU and Warp's view of it;
 # 3. the warp validation tests on device cuda (HISLO_TEST_WARP_DEVICE=cuda: against the
-#    numba backend on the CPU, 1e-6 relative; the device rebuild is the default there);
+#    numba backend on the CPU, 1e-6 relative; the device rebuild is the default there;
+#    the coupled-body cases of test_dem_warp_cosim.py too);
 #    on a fresh machine this stage also compiles the numba kernels (~1 min) and the Warp
 #    kernels for the GPU (float64, the rebuild, float32), cached for the stages after it;
 # 4. benchmarks/dem_scaling.py --backend warp --device cuda at 1e6, 1e5, 1e4 particles,
 #    1000 steps, in float64 and float32 (one JSON line a size);
 # 5. benchmarks/dem_warp_precision.py on cuda (float32 drift on the slump case; the
-#    shipped 500-sphere subset where the shared bed is not there) if time is left.
+#    shipped 500-sphere subset where the shared bed is not there) if time is left;
+# 6. benchmarks/dem_warp_coupled_copies.py on cuda (a one-step coupled run of 32,768
+#    spheres, the state kept on the device against copied every interval) if time is left.
 # Every stage runs under what is left of HISLO_GPU_CHECK_S (default 480 s); the log also
 # goes to $OUT/gpu_check.log (or /tmp/hislo_gpu_check/) with the JSON lines in
 # gpu_check.jsonl.
@@ -79,7 +82,7 @@ PER_TEST=()
 $PY -c "import pytest_timeout" 2>/dev/null && PER_TEST=(--timeout=120)
 stage 200 $PY -m pytest -q -p no:cacheprovider "${PER_TEST[@]}" \
     tests/validation/test_dem_warp_backend.py tests/validation/test_dem_warp_rebuild.py \
-    tests/validation/test_dem_warp_precision.py
+    tests/validation/test_dem_warp_precision.py tests/validation/test_dem_warp_cosim.py
 say "tests: exit status $?"
 unset HISLO_TEST_WARP_DEVICE
 
@@ -100,5 +103,10 @@ if [ "$(left)" -gt 90 ]; then
     say "5. float32 drift on cuda ($BED)"
     stage 90 $PY benchmarks/dem_warp_precision.py --bed "$BED" --device cuda |
         grep '^{' >>"$JSONL"
+fi
+if [ "$(left)" -gt 60 ]; then
+    say "6. a coupled run's copies on cuda (state kept on the device against copied every interval)"
+    stage 60 $PY benchmarks/dem_warp_coupled_copies.py --device cuda --side 32 --layers 32 \
+        --steps 100 --rounds 3 | grep '^{' >>"$JSONL"
 fi
 say "done"

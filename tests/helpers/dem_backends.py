@@ -10,6 +10,7 @@ one thread, about 2.5x numba's CPU time; docs/dem.md "Warp backend").
 
 from __future__ import annotations
 
+import os
 from importlib.util import find_spec
 
 import pytest
@@ -22,6 +23,13 @@ BACKENDS = ["numba", pytest.param("warp", marks=_SKIP, id="warp")]
 warp_slow = ["numba", pytest.param("warp", marks=[_SKIP, pytest.mark.slow], id="warp")]
 
 
+#: the Warp device of the warp cases: "cpu" (Warp's CPU device), or
+#: ``HISLO_TEST_WARP_DEVICE=cuda`` on a machine with an NVIDIA GPU (benchmarks/gpu_check.sh)
+WARP_DEVICE = os.environ.get("HISLO_TEST_WARP_DEVICE", "cpu")
+
+
 def settings_kwargs(backend: str) -> dict:
-    """``DemSettings`` keywords that select ``backend`` (the warp one on the CPU device)."""
-    return {"backend": backend, "device": "cpu"} if backend == "warp" else {"backend": backend}
+    """``DemSettings`` keywords that select ``backend`` (warp on :data:`WARP_DEVICE`)."""
+    if backend == "warp":
+        return {"backend": backend, "device": WARP_DEVICE}
+    return {"backend": backend}

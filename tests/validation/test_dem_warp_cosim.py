@@ -190,20 +190,29 @@ def test_coupled_checkpoint_moves_between_backends(tmp_path):
 @pytest.mark.parametrize("device_rebuild", [False, True])
 def test_coupled_run_keeps_the_state_on_the_device_between_intervals(monkeypatch,
                                                                      device_rebuild):
-    """The copies a GPU would make (``copies_on_cpu``: separate device arrays on Warp's
-    CPU device): inside the coupling loop (``Backend.resident``) a run copies in only the
+    """The copies a GPU makes (on Warp's CPU device: ``copies_on_cpu``, separate device
+    arrays): inside the coupling loop (``Backend.resident``) a run copies in only the
     status and back only the trackers and the status; the whole state comes back once
-    at the end of each ``advance`` call (and before a rebuild on the host). The run is
-    the one without separate copies, exactly: the same kernels on the same numbers."""
+    at the end of each ``advance`` call. The run is the one that copies every group at
+    every interval (``resident`` off), and on the CPU device the one without copies,
+    exactly: the same kernels on the same numbers."""
+    from contextlib import nullcontext
+
     from hislo.dem.backends.warp.backend import STATE_GROUPS, WarpBackend
 
     monkeypatch.setattr(WarpBackend, "device_rebuild", device_rebuild)
-    ref, ref_body = bed_in_mounted_box("warp", coupling_steps=1)
-    ref.initialise()
-    ref.advance(steps=600, callback_every=300)
-    assert ref.backend._alias
 
-    monkeypatch.setattr(WarpBackend, "copies_on_cpu", True)
+    def make(copies: bool):
+        monkeypatch.setattr(WarpBackend, "copies_on_cpu", copies)  # read by initialise
+        sim, body = bed_in_mounted_box("warp", coupling_steps=1)
+        sim.initialise()
+        return sim, body
+
+    def advance(sim, body):
+        sim.advance(steps=600, callback_every=300)  # 2 calls of 300 one-step intervals
+        return (sim.neighbour_rebuilds, body.displacement_m, sim.positions_m.copy(),
+                sim.tracker("box").force_N.copy(), body.history()["force_N"].copy())
+
     copies = {"in": [], "out": []}
     to_host, to_device = WarpBackend._to_host, WarpBackend._to_device
 
@@ -215,14 +224,13 @@ def test_coupled_run_keeps_the_state_on_the_device_between_intervals(monkeypatch
         copies["in"].append(tuple(groups))
         return to_device(self, arrays, groups)
 
+    sim, body = make(copies=True)
+    assert not sim.backend._alias
     monkeypatch.setattr(WarpBackend, "_to_host", spy_host)
     monkeypatch.setattr(WarpBackend, "_to_device", spy_device)
-    sim, body = bed_in_mounted_box("warp", coupling_steps=1)
-    sim.initialise()
-    assert not sim.backend._alias
-    for c in copies.values():
-        c.clear()
-    sim.advance(steps=600, callback_every=300)  # two calls of 300 one-step intervals
+    held = advance(sim, body)
+    monkeypatch.setattr(WarpBackend, "_to_host", to_host)
+    monkeypatch.setattr(WarpBackend, "_to_device", to_device)
     whole_in = [g for g in copies["in"] if g == STATE_GROUPS]
     whole_out = [g for g in copies["out"] if g == STATE_GROUPS]
     assert len(whole_in) == 2  # the first interval of each call
@@ -230,9 +238,14 @@ def test_coupled_run_keeps_the_state_on_the_device_between_intervals(monkeypatch
     assert copies["in"].count(("status",)) == 598
     assert copies["out"].count(("trackers", "status")) == 600
     assert not sim.backend._stale
-    # the same run as with no copies, to the last bit
-    assert sim.neighbour_rebuilds == ref.neighbour_rebuilds > 1
-    assert body.displacement_m == ref_body.displacement_m
-    assert np.array_equal(sim.positions_m, ref.positions_m)
-    assert np.array_equal(sim.tracker("box").force_N, ref.tracker("box").force_N)
-    assert np.array_equal(body.history()["force_N"], ref_body.history()["force_N"])
+
+    # the references: every group copied at every interval; no copies (CPU device only)
+    monkeypatch.setattr(WarpBackend, "resident", lambda self, arrays: nullcontext())
+    refs = [advance(*make(copies=True))]
+    if sim.backend.device == "cpu":
+        refs.append(advance(*make(copies=False)))
+    for ref in refs:
+        assert held[0] == ref[0] > 1  # the same neighbour rebuilds
+        assert held[1] == ref[1]  # the body's displacement, to the last bit
+        for a, b in zip(held[2:], ref[2:]):  # spheres, mesh load, the load the body took
+            assert np.array_equal(a, b)
