@@ -96,12 +96,17 @@ class WarpBackend:
         self.precision = "float64"
         self._resident = False
         self._stale = False  # the device holds state the engine arrays do not have yet
+        self._cmds = {}  # recorded launches of the current views (see _go)
+        self._buf_cmds = {}  # the same, of the record and pose buffers (_record_buffers)
+        self._recbuf = None  # ((rows, slots), host records, their device views)
+        self._posebuf = None  # (host poses, their device view)
 
     # ------------------------------------------------------------------ interface
     def prepare(self, arrays, settings) -> None:
         """Check the features, initialise Warp on ``settings.device``, make device views
         of the engine groups and the per-particle work space."""
         self._sync(arrays)
+        self._recbuf = self._posebuf = None
         unsupported(arrays, settings)
         device = getattr(settings, "device", "cpu")  # settings pickled before the field
         self.precision = getattr(settings, "precision", "float64")
@@ -165,7 +170,7 @@ class WarpBackend:
         K = self.K
         every = int(arrays.params.ints[L.IP_RECORD_EVERY])
         nslot = arrays.trackers.load.shape[0]
-        rec = allocate("records", {"records": n_steps // every + 2, "slots": nslot})
+        rec, rv = self._record_buffers(n_steps // every + 2, nslot)
         istat = arrays.status.counters
         istat[L.IS_STEPS_DONE] = 0
         istat[L.IS_REC_COUNT] = 0
@@ -179,7 +184,6 @@ class WarpBackend:
                 self._stale = False
             self._upload(arrays)
         self._to_device(arrays, ("status",) if self._stale else STATE_GROUPS)
-        rv = self._records(rec)
         status = self._rebuild(arrays) if setup else self._loop(arrays, K, poses, n_steps, rv)
         if setup:
             self._forces(K, False, False, False)
@@ -206,10 +210,10 @@ class WarpBackend:
         every = wp.int64(int(arrays.params.ints[L.IP_RECORD_EVERY]))
         n = self._n
         self._work["dmax"].zero_()
-        self._launch(K.kick_drift, [self.g["p"], self.g["prm"], self.g["wk"]])
-        tr = self._views["trackers"]
+        self._go("kick_drift", K.kick_drift, n,
+                 lambda: [self.g["p"], self.g["prm"], self.g["wk"]])
         moving = bool(np.any(arrays.meshes.moving)) and arrays.meshes.vert.shape[0] > 0
-        pv = self._array(np.ascontiguousarray(poses, dtype=np.float64)) if moving else None
+        pv = self._pose_view(poses) if moving else None
         wk = self._work
         dp2 = float(wk["dmax"].numpy()[0]) if n else 0.0
         for s in range(n_steps):
@@ -221,13 +225,15 @@ class WarpBackend:
                     return st
             self._forces(K, True, s < n_steps - 1, True)
             self._reduce(K)
-            wp.launch(K.finish_step, dim=1, device=self.dev,
-                      inputs=[tr["load"], tr["max_abs"], tr["max_mag"],
+            tr = self._views["trackers"]
+            self._go("finish_step", K.finish_step, 1,
+                     lambda: [tr["load"], tr["max_abs"], tr["max_mag"],
                               self._views["status"]["counters"], every, s + 1,
-                              rv["step"], rv["load"], rv["max_abs"], rv["max_mag"]])
+                              rv["step"], rv["load"], rv["max_abs"], rv["max_mag"]],
+                     params=((4, every), (5, s + 1)), buffers=True)
             # the one read of a step (a view on the CPU device, two numbers from a GPU):
             # the largest squared move since the rebuild and the guard flag
-            wp.launch(K.step_flags, dim=1, device=self.dev, inputs=[self.g["wk"], wk["flags"]])
+            self._go("step_flags", K.step_flags, 1, lambda: [self.g["wk"], wk["flags"]])
             flags = wk["flags"].numpy()
             if flags[1] != 0:
                 return L.STATUS_ERROR
@@ -236,33 +242,57 @@ class WarpBackend:
 
     def _move_meshes(self, K, pv, s: int) -> float:
         """Moving meshes at pose row s; their largest vertex move since the rebuild [m]."""
-        wp, g = self.wp, self.g
         tr = self._views["trackers"]
-        wp.launch(K.set_poses, dim=1, device=self.dev,
-                  inputs=[g["me"], pv, s, tr["ref_point"], tr["mesh"]])
+        self._go("set_poses", K.set_poses, 1,
+                 lambda: [self.g["me"], pv, s, tr["ref_point"], tr["mesh"]],
+                 params=((2, s),), buffers=True)
         vd = self._work["vdisp2"]
         self._work["vmax"].zero_()
-        wp.launch(K.move_vertices, dim=vd.shape[0], device=self.dev, inputs=[g["me"], g["wk"]])
+        self._go("move_vertices", K.move_vertices, vd.shape[0],
+                 lambda: [self.g["me"], self.g["wk"]])
         return float(np.sqrt(self._work["vmax"].numpy()[0]))
 
     def _launch(self, kernel, inputs) -> None:
         if self._n:
             self.wp.launch(kernel, dim=self._n, inputs=inputs, device=self.dev)
 
+    def _go(self, key, kernel, dim: int, inputs, params=(), buffers: bool = False) -> None:
+        """Launch ``kernel`` over ``dim`` threads as a recorded launch (``wp.Launch``):
+        its arguments are packed once, when it is first needed, and the launch replayed
+        afterwards with only ``params`` ((index, value): the step) set again; Warp's
+        packing of every argument at every launch was most of a small bed's step.
+        ``inputs`` is a function giving the argument list (called only to record).
+        Recorded launches hold the device arrays and structs of the moment: they are
+        dropped when the views change (``_structs``), and the ``buffers`` ones, which hold
+        the record and pose buffers, also when those are made anew."""
+        if dim == 0:
+            return
+        cache = self._buf_cmds if buffers else self._cmds
+        cmd = cache.get(key)
+        if cmd is None:
+            cmd = self.wp.launch(kernel, dim=dim, inputs=inputs(), device=self.dev,
+                                 record_cmd=True)
+            cache[key] = cmd
+        else:
+            for i, v in params:
+                cmd.set_param_at_index(i, v)
+        cmd.launch()
+
     def _forces(self, K, do_kick: bool, do_next: bool, upd: bool) -> None:
         g = self.g
         self._work["dmax"].zero_()
         self._work["tripped"].zero_()
-        self._launch(K.pair_pass, [g["p"], g["pr"], g["prm"], int(upd)])
-        self._launch(K.particle_pass, [g["p"], g["pr"], g["wl"], g["me"], g["prm"], g["wk"],
-                                       int(do_kick), int(do_next), int(upd)])
+        self._go(("pair_pass", upd), K.pair_pass, self._n,
+                 lambda: [g["p"], g["pr"], g["prm"], int(upd)])
+        self._go(("particle_pass", do_kick, do_next, upd), K.particle_pass, self._n,
+                 lambda: [g["p"], g["pr"], g["wl"], g["me"], g["prm"], g["wk"],
+                          int(do_kick), int(do_next), int(upd)])
 
     def _reduce(self, K) -> None:
+        self._go("chunk_walls", K.chunk_walls, self.n_chunks, lambda: [self.g["wk"]])
         load = self._views["trackers"]["load"]
-        self.wp.launch(K.chunk_walls, dim=self.n_chunks, device=self.dev,
-                       inputs=[self.g["wk"]])
-        self.wp.launch(K.reduce_walls, dim=load.shape[0] * 6, device=self.dev,
-                       inputs=[self.g["wk"], load])
+        self._go("reduce_walls", K.reduce_walls, load.shape[0] * 6,
+                 lambda: [self.g["wk"], load])
 
     # ------------------------------------------------------------------ rebuild
     def _rebuild(self, arrays) -> int:
@@ -357,6 +387,8 @@ class WarpBackend:
     def _structs(self) -> None:
         K = self.K
         v = self._views
+        self._cmds = {}  # recorded launches hold the old arrays
+        self._buf_cmds = {}
         self.g = {"p": _fill(K.ParticleGroup, v["particles"]),
                   "pr": _fill(K.PairGroup, v["pairs"]),
                   "prm": _fill(K.ParamGroup, v["params"]),
@@ -397,6 +429,32 @@ class WarpBackend:
 
     def _records(self, rec) -> dict:
         return {k: self._array(v) for k, v in rec._asdict().items()}
+
+    def _record_buffers(self, rows: int, nslot: int):
+        """The run's record arrays (host) and their device views, kept from the last run
+        of the same size (a coupled run's intervals: one size); the kernels write only
+        the rows they count, and ``log.append_raw`` copies those."""
+        key = (rows, nslot)
+        if self._recbuf is None or self._recbuf[0] != key:
+            rec = allocate("records", {"records": rows, "slots": nslot})
+            self._recbuf = (key, rec, self._records(rec))
+            self._buf_cmds = {}
+        return self._recbuf[1], self._recbuf[2]
+
+    def _pose_view(self, poses):
+        """The device view of the run's mesh poses (n_steps, n_mesh, 21), in a buffer kept
+        from the last run of the same shape (filled in place: the recorded launch of
+        ``set_poses`` keeps pointing at it)."""
+        poses = np.ascontiguousarray(poses, dtype=np.float64)
+        if self._posebuf is None or self._posebuf[0].shape != poses.shape:
+            host = poses.copy()
+            self._posebuf = (host, self._array(host))
+            self._buf_cmds = {}
+        elif self._alias:
+            np.copyto(self._posebuf[0], poses)
+        else:
+            self._posebuf[1].assign(self._device_dtype(poses))
+        return self._posebuf[1]
 
     def _records_to_host(self, rec, rv) -> None:
         if self._alias:
