@@ -54,12 +54,49 @@ def _warp(device: str):
     wp.config.quiet = True  # warp-lang < 1.10
     if hasattr(wp, "LOG_WARNING"):
         wp.config.log_level = wp.LOG_WARNING
-    wp.init()
+    if device == "cpu":
+        _init_without_driver_notice(wp)
+    else:
+        wp.init()
     if device == "cuda" and not wp.is_cuda_available():
         raise InputError("DemSettings.device", "cuda", "'cpu' (no CUDA GPU is available "
                          "to Warp on this machine)",
                          hint="run with device='cpu' or on a machine with an NVIDIA GPU")
     return wp, wp.get_device("cuda:0" if device == "cuda" else "cpu")
+
+
+#: what Warp's native library prints on every machine without an NVIDIA driver
+_NO_DRIVER = "Could not find or load the NVIDIA CUDA driver"
+
+
+def _init_without_driver_notice(wp) -> None:
+    """``wp.init()`` for the CPU device, without the line Warp's native code prints on a
+    machine with no NVIDIA driver ("GPU execution will not be available": true, and
+    nothing a run on the CPU device needs to hear). Warp writes it to the process's
+    standard error itself, so that is caught around the call; anything else it writes
+    there is passed on."""
+    import os
+    import sys
+    import tempfile
+
+    try:  # (wp.init() again once initialised does nothing and prints nothing)
+        sys.stderr.flush()
+        saved = os.dup(2)
+    except (OSError, ValueError, AttributeError):  # no real standard error: no filter
+        wp.init()
+        return
+    with tempfile.TemporaryFile() as tmp:
+        os.dup2(tmp.fileno(), 2)
+        try:
+            wp.init()
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+        tmp.seek(0)
+        text = tmp.read().decode(errors="replace")
+    rest = [line for line in text.splitlines() if _NO_DRIVER not in line]
+    if rest:
+        sys.stderr.write("\n".join(rest) + "\n")
 
 
 _WP_TYPES = {np.dtype(np.float64): "float64", np.dtype(np.float32): "float32",
