@@ -55,7 +55,7 @@ def _run(tmp_path, settings):
 
 
 def test_797f_report_and_summary_name_the_797f_model(tmp_path):
-    summary = _run(tmp_path, RunSettings("momentum-flux"))
+    summary = _run(tmp_path, RunSettings("momentum-flux", sample_rate_hz=RUN_SAMPLE_RATE_HZ))
     vib = json.loads((tmp_path / "summary.json").read_text())["vibration"]
     assert vib == summary["vibration"]
     assert vib["truck"] == "CAT 797F" and "CAT 797F" in vib["network"]
@@ -66,7 +66,8 @@ def test_797f_report_and_summary_name_the_797f_model(tmp_path):
 
 
 def test_another_trucks_model_is_explicit_and_warned(tmp_path):
-    settings = RunSettings("momentum-flux", vibration_options={"network": "cat-793d"})
+    settings = RunSettings("momentum-flux", vibration_options={"network": "cat-793d"},
+                           sample_rate_hz=RUN_SAMPLE_RATE_HZ)
     summary = _run(tmp_path, settings)
     vib = summary["vibration"]
     assert vib["network"].startswith("CAT 793D") and "CAT 797F" in vib["mismatch"]

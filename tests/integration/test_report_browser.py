@@ -79,7 +79,9 @@ def test_hislo_run_report_in_browser(tmp_path):
     from hislo.cli import main
 
     out = tmp_path / "run"
+    # 500 Hz (a quarter of the default): the page and its figures are what is checked,
+    # and a quarter of the samples keeps the run short
     main(["run", "--out", str(out), "--impact", "momentum-flux", "--n-heights", "2",
-          "--sub-passes", "0,1"])
+          "--sub-passes", "0,1", "--sample-rate-hz", "500"])
     summary = json.loads((out / "summary.json").read_text())
     _check_page(out / "report.html", tmp_path, summary)

@@ -78,6 +78,7 @@ def test_outputs_written(mini_run):
             "force_history.png"} <= names
 
 
+@pytest.mark.slow  # ~35 s; the default run keeps the pass-2 case below (a mid-pass checkpoint too)
 def test_interrupted_run_resumes_from_its_checkpoint(mini_run, make_mini_settings, tmp_path,
                                                      monkeypatch):
     from hislo.dumping import runner

@@ -43,14 +43,18 @@ def _largest_displacement(dchunk):
 
 
 @njit(cache=True)
-def _setup(p, ws, pr, cd, pl, me, tr, prm, scr, istat):
-    """Rebuild the lists and evaluate the forces of the current state (no time passes)."""
+def _setup(p, ws, pr, cd, pl, me, tr, prm, scr, istat, off):
+    """Rebuild the lists and evaluate the forces of the current state (no time passes).
+
+    ``off`` is False, passed in as a run-time value: a constant ``False`` here would make
+    numba compile a second specialisation of each pass (``Literal[bool]`` arguments),
+    about a minute more of the engine's first compilation."""
     st = rebuild(p, ws, pr, cd, me, prm.floats[FP_SKIN])
     if st != STATUS_OK:
         return st
     istat[IS_NREBUILD] += 1
-    pair_pass(p, pr, prm, False)
-    particle_pass(p, ws, pr, cd, pl, me, tr, prm, scr, False, False, False)
+    pair_pass(p, pr, prm, off)
+    particle_pass(p, ws, pr, cd, pl, me, tr, prm, scr, off, off, off)
     reduce_walls(scr.wall_load, tr.load)
     if first_error(scr.error, istat):
         return STATUS_ERROR
@@ -73,8 +77,11 @@ def run_steps(p, ws, pr, cd, pl, me, tr, prm, scr, rec, st, poses, n_steps, mode
     skin = prm.floats[FP_SKIN]
     istat[IS_STEPS_DONE] = 0
     istat[IS_REC_COUNT] = 0
-    if mode == MODE_SETUP:
-        return _setup(p, ws, pr, cd, pl, me, tr, prm, scr, istat)
+    # the passes' flags as run-time booleans (not literals): one compiled version of each
+    # pass serves the set-up and the steps
+    running = mode != MODE_SETUP
+    if not running:
+        return _setup(p, ws, pr, cd, pl, me, tr, prm, scr, istat, running)
     dchunk = scr.disp2
     if mode == MODE_RUN:
         kick_drift(p, prm.floats, dchunk)
@@ -89,8 +96,8 @@ def run_steps(p, ws, pr, cd, pl, me, tr, prm, scr, rec, st, poses, n_steps, mode
                 return status
             istat[IS_NREBUILD] += 1
             dchunk[:] = 0.0
-        pair_pass(p, pr, prm, True)
-        particle_pass(p, ws, pr, cd, pl, me, tr, prm, scr, True, s < n_steps - 1, True)
+        pair_pass(p, pr, prm, running)
+        particle_pass(p, ws, pr, cd, pl, me, tr, prm, scr, running, s < n_steps - 1, running)
         reduce_walls(scr.wall_load, tr.load)
         istat[IS_STEP] += 1
         istat[IS_STEPS_DONE] = s + 1
