@@ -42,6 +42,7 @@ def mounted_bed(side: int, layers: int, device: str = "cpu"):
     zeta 0.2), coupled every DEM step; returns the initialised system."""
     from hislo.dem import DemSettings, DemSystem, LinearMaterial
     from hislo.dem.coupled import SpringMountedBody
+    from hislo.dem.geometry import open_box_mesh
 
     m_p = 2700.0 * 4.0 / 3.0 * math.pi * R_M ** 3
     dt = math.pi * math.sqrt(m_p / KN) / 30
@@ -51,13 +52,8 @@ def mounted_bed(side: int, layers: int, device: str = "cpu"):
     m_bed = m_p * side * side * layers
     k = (2 * math.pi * 5.0) ** 2 * 2 * m_bed
     body = SpringMountedBody(m_bed, k, 2 * 0.2 * math.sqrt(k * m_bed), coupling_steps=1)
-    x, y = w / 2, w / 2
-    v = np.array([[-x, -y, 0], [x, -y, 0], [x, y, 0], [-x, y, 0],
-                  [-x, -y, 1], [x, -y, 1], [x, y, 1], [-x, y, 1]], float)
-    f = [[0, 1, 2], [0, 2, 3]]
-    for a, b in ((0, 1), (1, 2), (2, 3), (3, 0)):
-        f += [[a, b, b + 4], [a, b + 4, a + 4]]
-    sim.add_mesh("box", v, np.array(f), material="rock", motion=body)
+    v, f, _ = open_box_mesh((-w / 2, -w / 2, 0.0), (w / 2, w / 2, 1.0))
+    sim.add_mesh("box", v, f, material="rock", motion=body)
     g = (np.arange(side) - (side - 1) / 2) * 2 * R_M * 1.05
     X, Y, Z = np.meshgrid(g, g, R_M + 0.002 + np.arange(layers) * 2 * R_M * 1.05,
                           indexing="ij")

@@ -29,21 +29,11 @@ import pytest
 from hislo.dem import DemSettings, DemSystem, LinearMaterial
 from hislo.dem.coupled import SpringMountedBody
 
+from box_mesh import box_mesh
 from dem_backends import warp_slow, settings_kwargs
 
 R_M = 0.02
 KN = 1e5
-
-
-def box_mesh(lx, ly, lz):
-    """Open box: floor at z = 0 and four walls up to lz [m] (10 triangles)."""
-    x, y = lx / 2, ly / 2
-    v = np.array([[-x, -y, 0], [x, -y, 0], [x, y, 0], [-x, y, 0],
-                  [-x, -y, lz], [x, -y, lz], [x, y, lz], [-x, y, lz]], float)
-    f = [[0, 1, 2], [0, 2, 3]]
-    for a, b in ((0, 1), (1, 2), (2, 3), (3, 0)):
-        f += [[a, b, b + 4], [a, b + 4, a + 4]]
-    return v, np.array(f)
 
 
 def heave_run(n_side=6, layers=4, mass_ratio=1.0, heave_hz=3.0, periods=4.2, kick_g=0.2,

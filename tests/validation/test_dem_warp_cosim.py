@@ -28,6 +28,7 @@ import pytest
 from hislo.dem import DemSettings, DemSystem, LinearMaterial
 from hislo.dem.coupled import SpringMountedBody
 
+from box_mesh import box_mesh
 from dem_backends import HAS_WARP, settings_kwargs
 
 pytestmark = pytest.mark.skipif(not HAS_WARP, reason="warp-lang is not installed "
@@ -36,17 +37,6 @@ pytestmark = pytest.mark.skipif(not HAS_WARP, reason="warp-lang is not installed
 R_M = 0.02
 KN = 1e5
 RTOL = 1e-6  # the issue's float64 criterion (module docstring)
-
-
-def box_mesh(lx, ly, lz):
-    """Open box: floor at z = 0 and four walls up to lz [m] (10 triangles)."""
-    x, y = lx / 2, ly / 2
-    v = np.array([[-x, -y, 0], [x, -y, 0], [x, y, 0], [-x, y, 0],
-                  [-x, -y, lz], [x, -y, lz], [x, y, lz], [-x, y, lz]], float)
-    f = [[0, 1, 2], [0, 2, 3]]
-    for a, b in ((0, 1), (1, 2), (2, 3), (3, 0)):
-        f += [[a, b, b + 4], [a, b + 4, a + 4]]
-    return v, np.array(f)
 
 
 def bed_in_mounted_box(backend: str, coupling_steps: int = 1, n_side=5, layers=2):

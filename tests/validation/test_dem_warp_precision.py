@@ -37,12 +37,17 @@ def test_numba_refuses_float32():
     assert DemSettings(dt_s=1e-5).precision == "float64"
 
 
-def _slump_run(precision: str, pos, rad) -> tuple[float, float, object]:
-    base = _cases._slump("warp", pos, rad)
+def _in_precision(base, precision: str, pos, rad):
+    """``base``'s configuration in ``precision``, with the spheres, initialised."""
     sim = DemSystem.from_configuration(
         base.configuration(), base.settings.model_copy(update={"precision": precision}))
     sim.add_particles(pos, rad, material="rock")
     sim.initialise()
+    return sim
+
+
+def _slump_run(precision: str, pos, rad) -> tuple[float, float, object]:
+    sim = _in_precision(_cases._slump("warp", pos, rad), precision, pos, rad)
     sim.advance(steps=1000)
     force = float(sim.tracker("floor").force_N[-1, 2])
     sim.advance(steps=1000)
@@ -77,11 +82,7 @@ def test_float32_moving_mesh_close_to_float64():
     pos, rad = _cases._small_bed(300)
     out = {}
     for precision in ("float64", "float32"):
-        base = _cases._mesh_case("warp", pos, rad)
-        sim = DemSystem.from_configuration(
-            base.configuration(), base.settings.model_copy(update={"precision": precision}))
-        sim.add_particles(pos, rad, material="rock")
-        sim.initialise()
+        sim = _in_precision(_cases._mesh_case("warp", pos, rad), precision, pos, rad)
         sim.advance(steps=400)
         out[precision] = (sim.tracker("pusher").force_N[:, 0].copy(), sim.neighbour_rebuilds)
     (f64, n64), (f32, n32) = out["float64"], out["float32"]

@@ -289,10 +289,6 @@ class WarpBackend:
                  lambda: [self.g["me"], self.g["wk"]])
         return float(np.sqrt(self._work["vmax"].numpy()[0]))
 
-    def _launch(self, kernel, inputs) -> None:
-        if self._n:
-            self.wp.launch(kernel, dim=self._n, inputs=inputs, device=self.dev)
-
     def _go(self, key, kernel, dim: int, inputs, params=(), buffers: bool = False) -> None:
         """Launch ``kernel`` over ``dim`` threads as a recorded launch (``wp.Launch``):
         its arguments are packed once, when it is first needed, and the launch replayed
