@@ -18,8 +18,6 @@ kernels (~25 s on 2 busy cores; cached in ~/.cache/warp).
 from __future__ import annotations
 
 import math
-import os
-from importlib.util import find_spec
 from pathlib import Path
 
 import numpy as np
@@ -29,7 +27,9 @@ from hislo.dem import DemSettings, DemSystem, HertzMindlinMaterial, LinearMateri
 from hislo.dem.geometry import rectangle_mesh
 from hislo.errors import InputError
 
-needs_warp = pytest.mark.skipif(find_spec("warp") is None,
+from dem_backends import HAS_WARP, WARP_DEVICE  # noqa: E402
+
+needs_warp = pytest.mark.skipif(not HAS_WARP,
                                 reason="warp-lang is not installed (pip install 'hislo[gpu]')")
 
 #: the 500 lowest spheres of the shared slump bed (shared/benchmarks/slump/bed.csv), shipped
@@ -39,8 +39,8 @@ needs_warp = pytest.mark.skipif(find_spec("warp") is None,
 BED = Path(__file__).resolve().parents[1] / "data" / "slump_bed_lowest500.csv"
 GAMMA_N = 828.5867446767172  # the slump case's gamma_n [1/s] (benchmarks/dem_slump.py)
 #: the Warp device of the warp cases: "cpu", or HISLO_TEST_WARP_DEVICE=cuda on a machine
-#: with an NVIDIA GPU (benchmarks/gpu_check.sh)
-DEVICE = os.environ.get("HISLO_TEST_WARP_DEVICE", "cpu")
+#: with an NVIDIA GPU (benchmarks/gpu_check.sh; read once, in tests/helpers/dem_backends.py)
+DEVICE = WARP_DEVICE
 
 
 def _dev(backend: str) -> dict:
