@@ -43,7 +43,7 @@ from hislo.dumping.geometry import (DipperGeometry, PartMesh, dipper_mesh, door_
 from hislo.dumping.motion import DipperMotion
 from hislo.dumping.settings import DumpSettings
 from hislo.dumping.setup import DipperFill, dem_materials, rock_dem_settings
-from hislo.errors import SimulationError
+from hislo.errors import InputError, SimulationError
 from hislo.units import GRAVITY_M_S2
 
 BODY = "truck"
@@ -416,6 +416,33 @@ def continuation_blocked(sim, geo: DumpGeometry, new_positions_m, new_radii_m) -
     return ""
 
 
+def _check_previous_pass_left(settings: DumpSettings, bed: dict, new_positions_m,
+                              new_radii_m, index: int) -> None:
+    """InputError naming ``pass_max_s`` when spheres of the previous pass lie where pass
+    ``index``'s load is placed (the previous pass ended, ``pass_max_s`` after its door
+    opened, before its rock had left the dipper), instead of the engine's overlap guard
+    at the start of the pass (a sphere overlapping one of its 4 nearest new spheres)."""
+    from scipy.spatial import cKDTree
+
+    p, r = np.asarray(bed["positions_m"]), np.asarray(bed["radii_m"])
+    if not len(p):
+        return
+    new_r = np.asarray(new_radii_m)
+    k = min(4, len(new_r))
+    dist, j = cKDTree(new_positions_m).query(p, k=k)
+    dist, j = dist.reshape(len(p), k), j.reshape(len(p), k)
+    left = np.any(dist < r[:, None] + new_r[j], axis=1)
+    if left.any():
+        what = f"{int(left.sum())} spheres"
+        raise InputError("DumpSettings.pass_max_s (--pass-max-s)", settings.pass_max_s,
+                         "a time [s] long enough for each pass's rock to leave the dipper before the "
+                         "next pass is loaded into it",
+                         hint=f"pass {index - 1} ended {settings.pass_max_s:g} s after its "
+                              f"door opened with {what} of the rock still in the dipper, "
+                              f"where pass {index}'s load goes; give a longer pass_max_s "
+                              "(default 20 s)")
+
+
 def _continue_system(sim, scenario, settings: DumpSettings, geo: DumpGeometry,
                      fill: DipperFill, door_open_s: float):
     """Add the next settled load to the settled bed of ``sim`` and reset the door."""
@@ -532,7 +559,8 @@ class _PassStart:
 
 
 def _start_pass(scenario, settings: DumpSettings, geo: DumpGeometry, fill: DipperFill,
-                bed: dict | None, files: PassFiles | None, previous) -> _PassStart:
+                bed: dict | None, files: PassFiles | None, previous,
+                index: int = 0) -> _PassStart:
     """Resume from the pass's checkpoint, continue ``previous``, or build a new system."""
     from hislo.dem import DemSystem
 
@@ -548,6 +576,8 @@ def _start_pass(scenario, settings: DumpSettings, geo: DumpGeometry, fill: Dippe
     blocked = continuation_blocked(previous, geo, new_p, fill.radii_m) \
         if previous is not None else ""
     kept = previous is not None and not blocked
+    if bed is not None and not kept:
+        _check_previous_pass_left(settings, bed, new_p, fill.radii_m, index)
     door_open = settings.door_delay_s + (settings.bed_relax_s
                                          if bed is not None and not kept else 0.0)
     if kept:
@@ -723,7 +753,7 @@ def run_pass(scenario, settings: DumpSettings, geo: DumpGeometry, fill: DipperFi
     (PassRecord, DemSystem)
     """
     files = PassFiles.of(work_dir, index) if work_dir is not None else None
-    start = _start_pass(scenario, settings, geo, fill, bed, files, previous)
+    start = _start_pass(scenario, settings, geo, fill, bed, files, previous, index)
     sim, st = start.sim, start.saved
     step0 = int(st.pop("step0")[0]) if start.resumed else int(sim.step)
     masses = np.asarray(sim.masses_kg)

@@ -61,19 +61,16 @@ def fill_cache_key(scenario, settings: DumpSettings) -> str:
                        "settings": picked})
 
 
-def get_fill(scenario, settings: DumpSettings, cache_dir: Path | None, console=None) -> DipperFill:
-    """The settled fill, from ``cache_dir`` when already computed for these inputs."""
+def get_fill(scenario, settings: DumpSettings, cache_dir: Path | None,
+             progress=None) -> DipperFill:
+    """The settled fill, from ``cache_dir`` when already computed for these inputs;
+    ``progress(t_s, t_max_s, kinetic_energy_J)`` is called as it settles."""
     path = None
     if cache_dir is not None:
         path = Path(cache_dir) / f"fill_{fill_cache_key(scenario, settings)}.npz"
         if path.is_file():
             return DipperFill.load(path)
-    hook = None
-    if console is not None:
-        hook = lambda t, tmax, ke: console.log(
-            f"settling the load in the closed dipper: {t:.1f} s simulated, kinetic energy "
-            f"{ke / 1e3:.2f} kJ") if abs(t - round(t)) < 1e-6 else None
-    fill = settle_fill_in_dipper(scenario, settings, progress=hook)
+    fill = settle_fill_in_dipper(scenario, settings, progress=progress)
     if path is not None:
         path.parent.mkdir(parents=True, exist_ok=True)
         fill.save(path)
@@ -111,6 +108,7 @@ class LiveProgress:
         self.t_wall0 = _time.time()
         self.sim_done = 0.0
         self.budget = n_passes * pass_max_s
+        self.done0 = None  # simulated time [s] at the first pass update
         self.prog = None
         if enabled:
             from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
@@ -121,17 +119,56 @@ class LiveProgress:
             self.task = self.prog.add_task("starting", total=self.budget, eta="")
             self.prog.start()
 
+    def phase(self, words: str) -> None:
+        """What runs before the passes (the engine's compilation, the fill), in words."""
+        if self.prog:
+            self.prog.update(self.task, description=words, eta="")
+
+    def say(self, line: str) -> None:
+        """A line printed above the progress line (kept on the terminal)."""
+        if self.prog:
+            self.prog.console.print(line)
+
+    def warm_up(self, settings: DumpSettings) -> None:
+        """Compile (first run on this machine) or load the DEM engine before the fill
+        settles, saying so: hislo.dem.warmup."""
+        if not self.prog:
+            return
+        from hislo.dem.warmup import engine_is_cached, warm_up_engine
+
+        if settings.backend == "numba" and engine_is_cached("numba") is False:
+            self.phase("compiling the DEM engine for this machine (first run only, about "
+                       "2 min on 2 cores; later runs load it from the cache)")
+        else:
+            self.phase(f"loading the DEM engine ({settings.backend} on {settings.device})")
+        took = warm_up_engine(settings)
+        if took > 10.0:
+            self.say(f"compiled the DEM engine in {took / 60:.1f} min (kept in the cache: "
+                     "later runs on this machine start at once)")
+
+    def fill_hook(self):
+        """The progress hook of the dipper fill's settling (None without a display)."""
+        if not self.prog:
+            return None
+
+        def hook(t_s: float, t_max_s: float, ke_J: float) -> None:
+            self.phase(f"settling the load in the closed dipper: {t_s:4.1f} s of at most "
+                       f"{t_max_s:g} s simulated, kinetic energy {ke_J / 1e3:8.3f} kJ")
+        return hook
+
     def __call__(self, info: dict) -> None:
         if not self.prog:
             return
         done = (info["pass"] - 1) * (self.budget / self.n_passes) + info["t_local_s"]
-        rate = max(_time.time() - self.t_wall0, 1e-9) / max(done, 1e-9)
+        if self.done0 is None:  # the rate of the passes, not of the set-up before them
+            self.done0, self.t_wall0 = done, _time.time()
+        rate = max(_time.time() - self.t_wall0, 1e-9) / max(done - self.done0, 1e-9)
         left = (self.budget - done) * rate
         desc = (f"pass {info['pass']}/{self.n_passes}: t = {info['t_s']:6.2f} s | in dipper "
                 f"{info['in_dipper_kg'] / 1e3:6.1f} t | moving {info['n_moving']:5d} at rest "
                 f"{info['n_at_rest']:5d} | load on body {info['force_kN']:7.0f} kN")
         self.prog.update(self.task, completed=done, description=desc,
-                         eta=f"ETA <= {left / 60:.1f} min (stops when settled)")
+                         eta=f"ETA <= {max(left, 0.0) / 60:.1f} min (stops when settled)")
 
     def close(self) -> None:
         if self.prog:
@@ -180,17 +217,18 @@ def run_dumping(scenario, settings: DumpSettings | None = None, out_dir: str | P
         _check_run_key(work, scenario, settings, body)
     cache = Path(fill_cache_dir) if fill_cache_dir is not None else work
     t_wall = _time.time()
-    fill = get_fill(scenario, settings, cache)
-    geo = build_geometry(scenario, settings, fill, body)
-    two_way = settings.coupling == "two-way"
-    if two_way:
-        geo = replace(geo, body_motion=coupled_body)
-    segments = []
     live = LiveProgress(progress, scenario.plan.passes, settings.pass_max_s + settings.door_delay_s)
     records: list[PassRecord] = []
     bed = sim = resting = None
-    t_offset = fill.settle_time_s
+    segments = []
+    two_way = settings.coupling == "two-way"
     try:
+        live.warm_up(settings)
+        fill = get_fill(scenario, settings, cache, live.fill_hook())
+        geo = build_geometry(scenario, settings, fill, body)
+        if two_way:
+            geo = replace(geo, body_motion=coupled_body)
+        t_offset = fill.settle_time_s
         for k in range(1, scenario.plan.passes + 1):
             files = PassFiles.of(work, k) if work is not None else None
             done_path = files.done if files is not None else None
