@@ -137,10 +137,10 @@ class LiveProgress:
         from hislo.dem.warmup import engine_is_cached, warm_up_engine
 
         if settings.backend == "numba" and engine_is_cached("numba") is False:
-            self.phase("compiling the DEM engine for this machine (first run only, about "
-                       "2 min on 2 cores; later runs load it from the cache)")
+            self.phase("compiling the DEM engine (first run on this machine only, "
+                       "about 2 min)")
         else:
-            self.phase(f"loading the DEM engine ({settings.backend} on {settings.device})")
+            self.phase(f"loading the DEM engine ({settings.backend} backend, {settings.device})")
         took = warm_up_engine(settings)
         if took > 10.0:
             self.say(f"compiled the DEM engine in {took / 60:.1f} min (kept in the cache: "
@@ -152,8 +152,8 @@ class LiveProgress:
             return None
 
         def hook(t_s: float, t_max_s: float, ke_J: float) -> None:
-            self.phase(f"settling the load in the closed dipper: {t_s:4.1f} s of at most "
-                       f"{t_max_s:g} s simulated, kinetic energy {ke_J / 1e3:8.3f} kJ")
+            self.phase(f"settling the load in the closed dipper: {t_s:4.1f} s simulated "
+                       f"(stage ends by {t_max_s:.1f} s), kinetic energy {ke_J:9.3g} J")
         return hook
 
     def __call__(self, info: dict) -> None:

@@ -240,7 +240,7 @@ def _settle_in_dipper(scenario, settings: DumpSettings, pos, rad, geo, *, fricti
     while sim.time_s < max_s:
         sim.advance(steps=chunk)
         if progress is not None:
-            progress(t0_s + sim.time_s, settings.fill_settle_max_s, sim.kinetic_energy_J())
+            progress(t0_s + sim.time_s, t0_s + max_s, sim.kinetic_energy_J())
         if sim.time_s > 0.5 and sim.kinetic_energy_J() < ke_target:
             break
     return sim
