@@ -162,6 +162,10 @@ _T = [
      "wall contact: point (m), normal, overlap (m), wall velocity (m/s), wall omega (rad/s)"),
     ("scratch", "contact_ids", "wci", ("chunks", "maxw", 3), I4, "-",
      "wall contact: tracker slot, material, part slot"),
+    ("scratch", "pair_block", "sc_blk", ("n+1",), I8, "-",
+     "starts of the pair pass's colour blocks (forces.colour_blocks)"),
+    ("scratch", "pair_sweep", "sc_sweep", (2,), I8, "-",
+     "colour blocks (0: per-pair forces, gathered by the particle pass) and threads"),
     # --- tracker samples returned by one kernel call
     ("records", "step", "rec_step", ("records",), I8, "-", "global step of the sample"),
     ("records", "load", "rec_f", ("records", "slots", 6), F8, "N, N m", "force and torque"),

@@ -59,7 +59,8 @@ class NumbaBackend:
         if self.scratch is None or self.scratch.disp2.shape[0] != settings.n_chunks or \
                 self.scratch.cand_tri.shape[1] != sizes["maxc"] or \
                 self.scratch.new_wall.shape[1] != sizes["maxw"] or \
-                self.scratch.wall_load.shape[1] != sizes["slots"]:
+                self.scratch.wall_load.shape[1] != sizes["slots"] or \
+                self.scratch.pair_block.shape[0] != sizes["n"] + 1:
             self.scratch = allocate("scratch", sizes)
         check_group("scratch", self.scratch, sizes)
 
@@ -115,6 +116,7 @@ class NumbaBackend:
 
             self._threads, self._chosen_at = self.chooser.threads(), now
             numba.set_num_threads(self._threads)
+        self.scratch.pair_sweep[1] = self._threads  # the pair pass splits its sweeps so
 
     def _records(self, n: int, nslot: int):
         """The record arrays of one call, re-used while their size fits (a coupled run

@@ -17,7 +17,7 @@ from hislo.dem.backends.layout import (
     STATUS_ERROR,
     STATUS_OK,
 )
-from hislo.dem.backends.numba_cpu.forces import pair_pass
+from hislo.dem.backends.numba_cpu.forces import colour_blocks, pair_pass
 from hislo.dem.backends.numba_cpu.integration import (
     apply_poses,
     kick_drift,
@@ -53,7 +53,8 @@ def _setup(p, ws, pr, cd, pl, me, tr, prm, scr, istat, off):
     if st != STATUS_OK:
         return st
     istat[IS_NREBUILD] += 1
-    pair_pass(p, pr, prm, off)
+    colour_blocks(pr, p.pos.shape[0], scr.pair_block, scr.pair_sweep)
+    pair_pass(p, pr, prm, scr.pair_block, scr.pair_sweep, off)
     particle_pass(p, ws, pr, cd, pl, me, tr, prm, scr, off, off, off)
     reduce_walls(scr.wall_load, tr.load)
     if first_error(scr.error, istat):
@@ -95,8 +96,9 @@ def run_steps(p, ws, pr, cd, pl, me, tr, prm, scr, rec, st, poses, n_steps, mode
                 istat[IS_STEPS_DONE] = s
                 return status
             istat[IS_NREBUILD] += 1
+            colour_blocks(pr, p.pos.shape[0], scr.pair_block, scr.pair_sweep)
             dchunk[:] = 0.0
-        pair_pass(p, pr, prm, running)
+        pair_pass(p, pr, prm, scr.pair_block, scr.pair_sweep, running)
         particle_pass(p, ws, pr, cd, pl, me, tr, prm, scr, running, s < n_steps - 1, running)
         reduce_walls(scr.wall_load, tr.load)
         istat[IS_STEP] += 1

@@ -1,17 +1,21 @@
 """Contact forces: the pair pass and the wall contacts of the particle pass.
 
-:func:`pair_pass` evaluates one contact per listed pair (prange over particles, each
-pair's force stored in its own slot: no races) and sums every particle's own row.
-The particle pass (:mod:`.integration`) gathers the pairs where a particle is the second
-member and calls the wall helpers here: plane contacts, mesh contacts (closest point on
-each candidate triangle, de-duplicated at shared edges and vertices), the wall contact
-forces with their history slots, and the loads on the tracked walls.
+:func:`pair_pass` evaluates one contact per listed pair. On colour blocks of the
+cell-sorted particles (:func:`colour_blocks`: two parallel sweeps, no races) it adds
+each force to both particles; where the particles do not split into enough blocks it
+stores each pair's force in its own slot (prange over particles), sums every particle's
+own row, and the particle pass (:mod:`.integration`) gathers the pairs where a particle
+is the second member. The particle pass calls the wall helpers here: plane contacts,
+mesh contacts (closest point on each candidate triangle, de-duplicated at shared edges
+and vertices), the wall contact forces with their history slots, and the loads on the
+tracked walls.
 """
 
 from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit, prange
 
 from hislo.dem.backends._contact import closest_point_triangle, contact_force, rolling_torque
@@ -45,12 +49,215 @@ def trip(err, c, code, i, aux):
 
 
 # --------------------------------------------------------------------------- pairs
-@njit(cache=True, parallel=True, fastmath=FAST_MATH)
-def pair_pass(p, pr, prm, update_hist):
-    """Contact force of every listed pair (i, j), stored per pair (force on i, n x F_t).
+# The pair pass adds each contact's force to both particles (scatter) when the cell-sorted
+# particles split into at least MIN_BLOCKS colour blocks with none larger than this
+# fraction of the particles plus pairs (colour_blocks), else it stores each pair's force for the particle
+# pass to gather (the per-pair store): a fixed fraction, so the mode, like every sum, does
+# not depend on the thread count.
+BLOCK_LIMIT = 0.25
+MIN_BLOCKS = 4
 
-    The sums over each particle's own row (its pairs as i) are written to
-    ``particles.force``/``torque``; the particle pass adds the pairs where it is j.
+
+@njit(cache=True)
+def colour_blocks(pr, n, blk, sweep):
+    """Split the cell-sorted particles 0..n-1 into consecutive blocks ``blk[b]:blk[b+1]``
+    such that every pair (i, j) of block b has j in block b or b + 1 (the half list has
+    j > i). Blocks of one colour (b even, or b odd) then touch disjoint particles, so the
+    pair pass can add both particles' forces in two parallel sweeps with no race and in
+    an order fixed by the list alone. ``sweep[0]`` = the number of blocks, or 0 when there
+    are fewer than ``MIN_BLOCKS`` or one holds more than ``BLOCK_LIMIT`` of the weight
+    (particles + pairs): the per-pair store is used then.
+
+    The chain is the shortest one: block b + 2 ends just after the farthest partner of
+    blocks 0..b (a block is about one layer of cells of the sort's slowest axis).
+    """
+    prow = pr.row
+    pnbr = pr.partner
+    reach = np.empty(max(n, 1), np.int64)  # farthest partner of particles 0..i (or i)
+    far = -1
+    for i in range(n):
+        far = max(far, i)
+        for k in range(prow[i], prow[i + 1]):
+            if pnbr[k] > far:
+                far = pnbr[k]
+        reach[i] = far
+    blk[0] = 0
+    nb = 0
+    if n > 0:
+        blk[1] = 1
+        nb = 1
+        while blk[nb] < n:
+            nxt = max(blk[nb] + 1, reach[blk[nb] - 1] + 1)
+            nb += 1
+            blk[nb] = min(nxt, n)
+    heavy = 0
+    for b in range(nb):
+        w = (blk[b + 1] - blk[b]) + (prow[blk[b + 1]] - prow[blk[b]])
+        heavy = max(heavy, w)
+    total = n + prow[n]
+    sweep[0] = nb if (nb >= MIN_BLOCKS and heavy <= BLOCK_LIMIT * total) else 0
+
+
+@njit(cache=True)
+def _colour_groups(blk, prow, nb, colour, ng):
+    """Split the blocks of one colour (b = colour, colour + 2, ...) into ``ng`` runs of
+    about equal weight (particles + pairs) for the threads: ``out[g]:out[g+1]`` are the
+    run's blocks counted within the colour. Any split gives the same sums."""
+    m = (nb - colour + 1) // 2
+    total = 0
+    for q in range(m):
+        b = colour + 2 * q
+        total += (blk[b + 1] - blk[b]) + (prow[blk[b + 1]] - prow[blk[b]])
+    out = np.empty(ng + 1, np.int64)
+    out[0] = 0
+    g = 1
+    acc = 0
+    for q in range(m):
+        b = colour + 2 * q
+        acc += (blk[b + 1] - blk[b]) + (prow[blk[b + 1]] - prow[blk[b]])
+        while g < ng and acc * ng >= g * total:
+            out[g] = q + 1
+            g += 1
+    while g <= ng:
+        out[g] = m
+        g += 1
+    return out
+
+
+def _make_pair_row(scatter: bool):
+    """:func:`_pair_row` with ``scatter`` fixed when it is compiled (a closure constant:
+    no branch on it in the loop). Not cached itself: both versions share one name and
+    line, and each is inlined into the cached pair pass."""
+
+    @njit(inline="always")
+    def _pair_row(i, x, v, w, f, tq, rad, mass, mat, prow, pnbr, phist, pF, pT, pR, pflag,
+                  ptab, model, no_tension, rolling, update_hist, dt, ovl):
+        """Every listed pair (i, j) of particle i: its contact force, its spring's update, and
+        the sums on i; with ``scatter`` the reaction is added to j at once (colour blocks),
+        else the pair's force is stored for the particle pass to gather."""
+        flag = 0
+        xi0 = x[i, 0]
+        xi1 = x[i, 1]
+        xi2 = x[i, 2]
+        ri = rad[i]
+        mi = mass[i]
+        sfx = 0.0
+        sfy = 0.0
+        sfz = 0.0
+        stx = 0.0
+        sty = 0.0
+        stz = 0.0
+        for k in range(prow[i], prow[i + 1]):
+            j = pnbr[k]
+            dx = xi0 - x[j, 0]
+            dy = xi1 - x[j, 1]
+            dz = xi2 - x[j, 2]
+            rj = rad[j]
+            rsum = ri + rj
+            d2 = dx * dx + dy * dy + dz * dz
+            if d2 >= rsum * rsum:
+                phist[k, 0] = 0.0
+                phist[k, 1] = 0.0
+                phist[k, 2] = 0.0
+                if not scatter:
+                    pF[k, 0] = 0.0
+                    pF[k, 1] = 0.0
+                    pF[k, 2] = 0.0
+                    pT[k, 0] = 0.0
+                    pT[k, 1] = 0.0
+                    pT[k, 2] = 0.0
+                    if rolling:
+                        pR[k, 0] = 0.0
+                        pR[k, 1] = 0.0
+                        pR[k, 2] = 0.0
+                continue
+            d = math.sqrt(d2)
+            inv = 1.0 / d
+            nx = dx * inv
+            ny = dy * inv
+            nz = dz * inv
+            delta = rsum - d
+            if delta > ovl * min(ri, rj):
+                flag = k + 1
+            mj = mass[j]
+            meff = mi * mj / (mi + mj)
+            reff = ri * rj / rsum if (model != 0 or rolling) else 0.0  # unused by linear
+            P = ptab[mat[i], mat[j]]
+            fx, fy, fz, sx, sy, sz, fn = contact_force(
+                model, no_tension, update_hist, nx, ny, nz, delta,
+                v[i, 0] - v[j, 0], v[i, 1] - v[j, 1], v[i, 2] - v[j, 2],
+                ri * w[i, 0] + rj * w[j, 0], ri * w[i, 1] + rj * w[j, 1],
+                ri * w[i, 2] + rj * w[j, 2], meff, reff, P, phist, k, dt)
+            qx = ny * sz - nz * sy
+            qy = nz * sx - nx * sz
+            qz = nx * sy - ny * sx
+            if scatter:
+                f[j, 0] -= fx
+                f[j, 1] -= fy
+                f[j, 2] -= fz
+                tq[j, 0] -= rj * qx
+                tq[j, 1] -= rj * qy
+                tq[j, 2] -= rj * qz
+            else:
+                pF[k, 0] = fx
+                pF[k, 1] = fy
+                pF[k, 2] = fz
+                pT[k, 0] = qx
+                pT[k, 1] = qy
+                pT[k, 2] = qz
+            sfx += fx
+            sfy += fy
+            sfz += fz
+            stx -= ri * qx
+            sty -= ri * qy
+            stz -= ri * qz
+            if rolling:
+                mrx, mry, mrz = rolling_torque(P[5], reff, fn, w[i, 0] - w[j, 0],
+                                               w[i, 1] - w[j, 1], w[i, 2] - w[j, 2])
+                if scatter:
+                    tq[j, 0] -= mrx
+                    tq[j, 1] -= mry
+                    tq[j, 2] -= mrz
+                else:
+                    pR[k, 0] = mrx
+                    pR[k, 1] = mry
+                    pR[k, 2] = mrz
+                stx += mrx
+                sty += mry
+                stz += mrz
+        if scatter:  # j's of earlier particles of the block (or the one before) are in already
+            f[i, 0] += sfx
+            f[i, 1] += sfy
+            f[i, 2] += sfz
+            tq[i, 0] += stx
+            tq[i, 1] += sty
+            tq[i, 2] += stz
+        else:
+            f[i, 0] = sfx
+            f[i, 1] = sfy
+            f[i, 2] = sfz
+            tq[i, 0] = stx
+            tq[i, 1] = sty
+            tq[i, 2] = stz
+        pflag[i] = flag
+
+    return _pair_row
+
+
+_pair_row_store = _make_pair_row(False)
+_pair_row_scatter = _make_pair_row(True)
+
+
+@njit(cache=True, parallel=True, fastmath=FAST_MATH)
+def pair_pass(p, pr, prm, blk, sweep, update_hist):
+    """Contact force of every listed pair (i, j) into ``particles.force``/``torque``.
+
+    With colour blocks (``sweep[0] > 0``, :func:`colour_blocks`): the even blocks in
+    parallel (split over the ``sweep[1]`` threads the backend runs), then the odd ones, each block in order, adding each pair's force to i and
+    its reaction to j (the even block b first clears blocks b and b + 1, which only it
+    writes in that sweep); the totals of the pairs are then complete. Without: each pair's
+    force is stored (force on i, n x F_t, rolling torque), the sums over each particle's
+    own row are written, and the particle pass adds the pairs where it is j.
     """
     x = p.pos
     v = p.vel
@@ -76,90 +283,30 @@ def pair_pass(p, pr, prm, update_hist):
     rolling = ip[IP_ROLLING] != 0
     dt = fp[FP_DT]
     ovl = fp[FP_OVERLAP]
-    for i in prange(n):
-        flag = 0
-        xi0 = x[i, 0]
-        xi1 = x[i, 1]
-        xi2 = x[i, 2]
-        ri = rad[i]
-        mi = mass[i]
-        sfx = 0.0
-        sfy = 0.0
-        sfz = 0.0
-        stx = 0.0
-        sty = 0.0
-        stz = 0.0
-        for k in range(prow[i], prow[i + 1]):
-            j = pnbr[k]
-            dx = xi0 - x[j, 0]
-            dy = xi1 - x[j, 1]
-            dz = xi2 - x[j, 2]
-            rj = rad[j]
-            rsum = ri + rj
-            d2 = dx * dx + dy * dy + dz * dz
-            if d2 >= rsum * rsum:
-                phist[k, 0] = 0.0
-                phist[k, 1] = 0.0
-                phist[k, 2] = 0.0
-                pF[k, 0] = 0.0
-                pF[k, 1] = 0.0
-                pF[k, 2] = 0.0
-                pT[k, 0] = 0.0
-                pT[k, 1] = 0.0
-                pT[k, 2] = 0.0
-                if rolling:
-                    pR[k, 0] = 0.0
-                    pR[k, 1] = 0.0
-                    pR[k, 2] = 0.0
-                continue
-            d = math.sqrt(d2)
-            inv = 1.0 / d
-            nx = dx * inv
-            ny = dy * inv
-            nz = dz * inv
-            delta = rsum - d
-            if delta > ovl * min(ri, rj):
-                flag = k + 1
-            mj = mass[j]
-            meff = mi * mj / (mi + mj)
-            reff = ri * rj / rsum if (model != 0 or rolling) else 0.0  # unused by linear
-            P = ptab[mat[i], mat[j]]
-            fx, fy, fz, sx, sy, sz, fn = contact_force(
-                model, no_tension, update_hist, nx, ny, nz, delta,
-                v[i, 0] - v[j, 0], v[i, 1] - v[j, 1], v[i, 2] - v[j, 2],
-                ri * w[i, 0] + rj * w[j, 0], ri * w[i, 1] + rj * w[j, 1],
-                ri * w[i, 2] + rj * w[j, 2], meff, reff, P, phist, k, dt)
-            pF[k, 0] = fx
-            pF[k, 1] = fy
-            pF[k, 2] = fz
-            qx = ny * sz - nz * sy
-            qy = nz * sx - nx * sz
-            qz = nx * sy - ny * sx
-            pT[k, 0] = qx
-            pT[k, 1] = qy
-            pT[k, 2] = qz
-            sfx += fx
-            sfy += fy
-            sfz += fz
-            stx -= ri * qx
-            sty -= ri * qy
-            stz -= ri * qz
-            if rolling:
-                mrx, mry, mrz = rolling_torque(P[5], reff, fn, w[i, 0] - w[j, 0],
-                                               w[i, 1] - w[j, 1], w[i, 2] - w[j, 2])
-                pR[k, 0] = mrx
-                pR[k, 1] = mry
-                pR[k, 2] = mrz
-                stx += mrx
-                sty += mry
-                stz += mrz
-        f[i, 0] = sfx
-        f[i, 1] = sfy
-        f[i, 2] = sfz
-        tq[i, 0] = stx
-        tq[i, 1] = sty
-        tq[i, 2] = stz
-        pflag[i] = flag
+    nb = sweep[0]
+    if nb == 0:
+        for i in prange(n):
+            _pair_row_store(i, x, v, w, f, tq, rad, mass, mat, prow, pnbr, phist, pF, pT,
+                            pR, pflag, ptab, model, no_tension, rolling, update_hist, dt, ovl)
+        return
+    ng = max(1, min(sweep[1], (nb + 1) // 2))
+    for colour in range(2):
+        runs = _colour_groups(blk, prow, nb, colour, ng)
+        for g in prange(ng):
+            for q in range(runs[g], runs[g + 1]):
+                b = colour + 2 * q
+                if colour == 0:
+                    for i in range(blk[b], blk[min(b + 2, nb)]):
+                        f[i, 0] = 0.0
+                        f[i, 1] = 0.0
+                        f[i, 2] = 0.0
+                        tq[i, 0] = 0.0
+                        tq[i, 1] = 0.0
+                        tq[i, 2] = 0.0
+                for i in range(blk[b], blk[b + 1]):
+                    _pair_row_scatter(i, x, v, w, f, tq, rad, mass, mat, prow, pnbr, phist,
+                                      pF, pT, pR, pflag, ptab, model, no_tension, rolling,
+                                      update_hist, dt, ovl)
 
 
 @njit(cache=True, inline="always")

@@ -159,6 +159,7 @@ def particle_pass(p, ws, pr, cd, pl, me, tr, prm, scr, do_kick, do_next, write_s
     ovl = fp[FP_OVERLAP]
     match = fp[FP_MATCH]
     k5 = (ip[IP_MODEL], ip[IP_NO_TENSION] != 0, rolling, dt, maxw)
+    gather = scr.pair_sweep[0] == 0
     for c in prange(nchunk):
         for s in range(nslot):
             for k in range(6):
@@ -183,10 +184,12 @@ def particle_pass(p, ws, pr, cd, pl, me, tr, prm, scr, do_kick, do_next, write_s
             wi1 = w[i, 1]
             wi2 = w[i, 2]
             lim2 = (match * ri) ** 2
-            # own row (pairs as i) summed by pair_pass, then the pairs as j
-            fx, fy, fz, tx, ty, tz = reverse_pairs(rrow, ridx, pF, pT, pR, i, ri, rolling,
-                                                   f[i, 0], f[i, 1], f[i, 2], tq[i, 0],
-                                                   tq[i, 1], tq[i, 2])
+            # the pair forces: complete (colour blocks), or the own row (pairs as i) summed
+            # by pair_pass and the pairs as j gathered here
+            fx, fy, fz, tx, ty, tz = f[i, 0], f[i, 1], f[i, 2], tq[i, 0], tq[i, 1], tq[i, 2]
+            if gather:  # the pairs' forces were stored, not added to j (forces.pair_pass)
+                fx, fy, fz, tx, ty, tz = reverse_pairs(rrow, ridx, pF, pT, pR, i, ri, rolling,
+                                                       fx, fy, fz, tx, ty, tz)
             if pflag[i] != 0:
                 trip(echunk, c, ERR_OVERLAP_PAIR, i, pflag[i] - 1)
             # ---- walls: gather the contacts (planes, then de-duplicated mesh contacts)
