@@ -131,10 +131,13 @@ def _make_pair_row(scatter: bool):
 
     @njit(inline="always")
     def _pair_row(i, x, v, w, f, tq, rad, mass, mat, prow, pnbr, phist, pF, pT, pR, pflag,
-                  ptab, model, no_tension, rolling, update_hist, dt, ovl):
+                  ptab, k6):
         """Every listed pair (i, j) of particle i: its contact force, its spring's update, and
         the sums on i; with ``scatter`` the reaction is added to j at once (colour blocks),
-        else the pair's force is stored for the particle pass to gather."""
+        else the pair's force is stored for the particle pass to gather. ``k6`` = (model,
+        no_tension, rolling, update_hist, dt, overlap limit): scalars only (the arrays
+        are passed one by one: see integration.particle_pass)."""
+        model, no_tension, rolling, update_hist, dt, ovl = k6
         flag = 0
         xi0 = x[i, 0]
         xi1 = x[i, 1]
@@ -283,11 +286,12 @@ def pair_pass(p, pr, prm, blk, sweep, update_hist):
     rolling = ip[IP_ROLLING] != 0
     dt = fp[FP_DT]
     ovl = fp[FP_OVERLAP]
+    k6 = (model, no_tension, rolling, update_hist, dt, ovl)
     nb = sweep[0]
     if nb == 0:
         for i in prange(n):
             _pair_row_store(i, x, v, w, f, tq, rad, mass, mat, prow, pnbr, phist, pF, pT,
-                            pR, pflag, ptab, model, no_tension, rolling, update_hist, dt, ovl)
+                            pR, pflag, ptab, k6)
         return
     ng = max(1, min(sweep[1], (nb + 1) // 2))
     for colour in range(2):
@@ -305,8 +309,7 @@ def pair_pass(p, pr, prm, blk, sweep, update_hist):
                         tq[i, 2] = 0.0
                 for i in range(blk[b], blk[b + 1]):
                     _pair_row_scatter(i, x, v, w, f, tq, rad, mass, mat, prow, pnbr, phist,
-                                      pF, pT, pR, pflag, ptab, model, no_tension, rolling,
-                                      update_hist, dt, ovl)
+                                      pF, pT, pR, pflag, ptab, k6)
 
 
 @njit(cache=True, inline="always")
