@@ -8,8 +8,8 @@ a long run that starts with :func:`warm_up_engine` can say what it is doing firs
 
 :func:`warm_up_engine` runs a system of a few spheres that uses every part of the engine a
 run needs (a plane, a moving triangle mesh with a part, force trackers, rolling resistance,
-a neighbour rebuild; the contact model is a run-time value too), so every compiled entry point is compiled or
-loaded then. The engine compiles one version of each entry point whatever the system's
+a neighbour rebuild; the contact model is a run-time value too), so every compiled entry
+point is compiled or loaded then. The engine compiles one version of each entry point whatever the system's
 size and features (its flags are run-time values and every array's type is declared:
 backends/layout.py), so the run that follows compiles nothing more
 (tests/unit/dem/test_warmup.py checks this for the numba backend).
@@ -17,6 +17,7 @@ backends/layout.py), so the run that follows compiles nothing more
 
 from __future__ import annotations
 
+import os
 import time
 
 import numpy as np
@@ -38,8 +39,6 @@ def engine_is_cached(backend: str = "numba") -> bool | None:
         index = cache._cache_file._index_path
     except (AttributeError, ImportError):
         return None
-    import os
-
     return bool(os.path.isfile(index))
 
 

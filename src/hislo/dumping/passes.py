@@ -435,8 +435,8 @@ def _check_previous_pass_left(settings: DumpSettings, bed: dict, new_positions_m
     if left.any():
         what = f"{int(left.sum())} spheres"
         raise InputError("DumpSettings.pass_max_s (--pass-max-s)", settings.pass_max_s,
-                         "a time [s] long enough for each pass's rock to leave the dipper before the "
-                         "next pass is loaded into it",
+                         "a time [s] long enough for each pass's rock to leave the "
+                         "dipper before the next pass is loaded into it",
                          hint=f"pass {index - 1} ended {settings.pass_max_s:g} s after its "
                               f"door opened with {what} of the rock still in the dipper, "
                               f"where pass {index}'s load goes; give a longer pass_max_s "

@@ -116,7 +116,8 @@ class NumbaBackend:
 
             self._threads, self._chosen_at = self.chooser.threads(), now
             numba.set_num_threads(self._threads)
-        self.scratch.pair_sweep[1] = self._threads  # the pair pass splits its sweeps so
+        self.scratch.pair_sweep[1] = self._threads  # over how many threads the pair pass
+        # splits each colour's blocks (the sums do not depend on it)
 
     def _records(self, n: int, nslot: int):
         """The record arrays of one call, re-used while their size fits (a coupled run

@@ -43,17 +43,26 @@ def _largest_displacement(dchunk):
 
 
 @njit(cache=True)
+def _rebuild(p, ws, pr, cd, me, scr, istat, skin):
+    """Rebuild the lists (neighbours.rebuild), count it and cut the pair pass's colour
+    blocks of the new list (forces.colour_blocks); the rebuild's status."""
+    st = rebuild(p, ws, pr, cd, me, skin)
+    if st == STATUS_OK:
+        istat[IS_NREBUILD] += 1
+        colour_blocks(pr, p.pos.shape[0], scr.pair_block, scr.pair_sweep)
+    return st
+
+
+@njit(cache=True)
 def _setup(p, ws, pr, cd, pl, me, tr, prm, scr, istat, off):
     """Rebuild the lists and evaluate the forces of the current state (no time passes).
 
     ``off`` is False, passed in as a run-time value: a constant ``False`` here would make
     numba compile a second specialisation of each pass (``Literal[bool]`` arguments),
     about a minute more of the engine's first compilation."""
-    st = rebuild(p, ws, pr, cd, me, prm.floats[FP_SKIN])
+    st = _rebuild(p, ws, pr, cd, me, scr, istat, prm.floats[FP_SKIN])
     if st != STATUS_OK:
         return st
-    istat[IS_NREBUILD] += 1
-    colour_blocks(pr, p.pos.shape[0], scr.pair_block, scr.pair_sweep)
     pair_pass(p, pr, prm, scr.pair_block, scr.pair_sweep, off)
     particle_pass(p, ws, pr, cd, pl, me, tr, prm, scr, off, off, off)
     reduce_walls(scr.wall_load, tr.load)
@@ -91,12 +100,10 @@ def run_steps(p, ws, pr, cd, pl, me, tr, prm, scr, rec, st, poses, n_steps, mode
         dp = _largest_displacement(dchunk)
         dm = mesh_displacement(me)
         if 2.0 * dp > skin or dp + dm > skin or (mode == MODE_RESUME and s == 0):
-            status = rebuild(p, ws, pr, cd, me, skin)
+            status = _rebuild(p, ws, pr, cd, me, scr, istat, skin)
             if status != STATUS_OK:
                 istat[IS_STEPS_DONE] = s
                 return status
-            istat[IS_NREBUILD] += 1
-            colour_blocks(pr, p.pos.shape[0], scr.pair_block, scr.pair_sweep)
             dchunk[:] = 0.0
         pair_pass(p, pr, prm, scr.pair_block, scr.pair_sweep, running)
         particle_pass(p, ws, pr, cd, pl, me, tr, prm, scr, running, s < n_steps - 1, running)

@@ -51,9 +51,9 @@ def trip(err, c, code, i, aux):
 # --------------------------------------------------------------------------- pairs
 # The pair pass adds each contact's force to both particles (scatter) when the cell-sorted
 # particles split into at least MIN_BLOCKS colour blocks with none larger than this
-# fraction of the particles plus pairs (colour_blocks), else it stores each pair's force for the particle
-# pass to gather (the per-pair store): a fixed fraction, so the mode, like every sum, does
-# not depend on the thread count.
+# fraction of the particles plus pairs (colour_blocks), else it stores each pair's force
+# for the particle pass to gather (the per-pair store): a fixed fraction, so the mode,
+# like every sum, does not depend on the thread count.
 BLOCK_LIMIT = 0.25
 MIN_BLOCKS = 4
 
@@ -92,10 +92,15 @@ def colour_blocks(pr, n, blk, sweep):
             blk[nb] = min(nxt, n)
     heavy = 0
     for b in range(nb):
-        w = (blk[b + 1] - blk[b]) + (prow[blk[b + 1]] - prow[blk[b]])
-        heavy = max(heavy, w)
+        heavy = max(heavy, _block_weight(blk, prow, b))
     total = n + prow[n]
     sweep[0] = nb if (nb >= MIN_BLOCKS and heavy <= BLOCK_LIMIT * total) else 0
+
+
+@njit(cache=True, inline="always")
+def _block_weight(blk, prow, b):
+    """Work of colour block b: its particles plus its listed pairs."""
+    return (blk[b + 1] - blk[b]) + (prow[blk[b + 1]] - prow[blk[b]])
 
 
 @njit(cache=True)
@@ -106,15 +111,13 @@ def _colour_groups(blk, prow, nb, colour, ng):
     m = (nb - colour + 1) // 2
     total = 0
     for q in range(m):
-        b = colour + 2 * q
-        total += (blk[b + 1] - blk[b]) + (prow[blk[b + 1]] - prow[blk[b]])
+        total += _block_weight(blk, prow, colour + 2 * q)
     out = np.empty(ng + 1, np.int64)
     out[0] = 0
     g = 1
     acc = 0
     for q in range(m):
-        b = colour + 2 * q
-        acc += (blk[b + 1] - blk[b]) + (prow[blk[b + 1]] - prow[blk[b]])
+        acc += _block_weight(blk, prow, colour + 2 * q)
         while g < ng and acc * ng >= g * total:
             out[g] = q + 1
             g += 1
@@ -256,8 +259,8 @@ def pair_pass(p, pr, prm, blk, sweep, update_hist):
     """Contact force of every listed pair (i, j) into ``particles.force``/``torque``.
 
     With colour blocks (``sweep[0] > 0``, :func:`colour_blocks`): the even blocks in
-    parallel (split over the ``sweep[1]`` threads the backend runs), then the odd ones, each block in order, adding each pair's force to i and
-    its reaction to j (the even block b first clears blocks b and b + 1, which only it
+    parallel (split over the ``sweep[1]`` threads the backend runs), then the odd ones,
+    each block in order, adding each pair's force to i and its reaction to j (the even block b first clears blocks b and b + 1, which only it
     writes in that sweep); the totals of the pairs are then complete. Without: each pair's
     force is stored (force on i, n x F_t, rolling torque), the sums over each particle's
     own row are written, and the particle pass adds the pairs where it is j.
